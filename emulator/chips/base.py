@@ -1,0 +1,284 @@
+"""What every emulated chip shares: a register file, lazy time, and its bus front ends.
+
+A chip brings itself up to the current virtual time on each access (:meth:`RegisterChip.sync`
+calls :meth:`RegisterChip._advance` with the time span since the last access), so no event per
+sample is needed. The protocol front ends are separate from the register file:
+:class:`I2CRegisterPort` implements the IIC sub-address pointer, :class:`SPIRegisterPort` the
+"R/W bit 7, multi-byte bit 6" command byte shared by the ADXL345 and the L3G4200D. Chip-specific
+pointer rules are methods of the chip (:meth:`i2c_subaddress`, :meth:`next_address`,
+:meth:`read_block`), and :meth:`end_access` marks the end of each IIC transaction or SPI frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from ..clock import VirtualClock
+from ..errors import ConfigError, MisuseLog
+from ..regmap import RegisterFile, RegisterMap
+
+Vector = tuple[float, float, float]
+InputSource = Callable[[int], Vector]
+
+
+@dataclass(frozen=True)
+class ChannelSpec:
+    """One measurable channel of a chip, as configured now: what it measures and how finely.
+
+    ``minimum``/``maximum`` bound what the chip can represent; ``resolution`` is one LSB; all in
+    SI units (m/s^2, rad/s) or gauss for magnetic field and degC for temperature.
+    """
+
+    name: str
+    quantity: str
+    unit: str
+    minimum: float
+    maximum: float
+    resolution: float
+
+
+class NoiseStream:
+    """Standard-normal draws served from pre-drawn blocks (fast per sample, deterministic)."""
+
+    __slots__ = ("_block", "_buf", "_i", "_rng")
+
+    def __init__(self, rng: np.random.Generator, block: int = 4096) -> None:
+        self._rng = rng
+        self._block = block
+        self._buf: list[float] = []
+        self._i = 0
+
+    def next(self) -> float:
+        i = self._i
+        if i >= len(self._buf):
+            self._buf = self._rng.standard_normal(self._block).tolist()
+            i = 0
+        self._i = i + 1
+        return self._buf[i]
+
+    def next3(self) -> Vector:
+        i = self._i
+        if i + 3 > len(self._buf):
+            self._buf = self._rng.standard_normal(self._block).tolist()
+            i = 0
+        self._i = i + 3
+        b = self._buf
+        return b[i], b[i + 1], b[i + 2]
+
+
+class RegisterChip:
+    """Base of the emulated chips: a declared register map, a clock, misuse reports."""
+
+    register_map: ClassVar[RegisterMap]
+    part: ClassVar[str] = "chip"
+
+    def __init__(self, clock: VirtualClock, *, name: str | None = None,
+                 misuse: MisuseLog | None = None) -> None:
+        self.clock = clock
+        self.name = name or self.part
+        self.misuse = misuse if misuse is not None else MisuseLog()
+        self.regs = RegisterFile(self.register_map, self, self.misuse, self.name,
+                                 lambda: clock.now_ns)
+        self._synced_ns = clock.now_ns
+        self.responding = True
+
+    # -- time -----------------------------------------------------------------------------------
+    def sync(self) -> None:
+        """Bring the chip's state up to the clock's current time."""
+        now = self.clock.now_ns
+        if now != self._synced_ns:
+            then = self._synced_ns
+            self._synced_ns = now
+            self._advance(then, now)
+
+    def _advance(self, t0_ns: int, t1_ns: int) -> None:
+        """Update internal state for the time span (t0, t1]. Subclasses with dynamics override."""
+
+    # -- register access ------------------------------------------------------------------------
+    def read_register(self, addr: int) -> int:
+        self.sync()
+        return self.regs.read(addr)
+
+    def write_register(self, addr: int, value: int) -> None:
+        self.sync()
+        self.regs.write(addr, value & 0xFF)
+
+    def next_address(self, addr: int, increment: bool) -> int:
+        """Register pointer after accessing ``addr``. Default: +1, wrapping at the map's end."""
+        if not increment:
+            return addr
+        nxt = addr + 1
+        return 0 if nxt >= self.register_map.size else nxt
+
+    def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
+        """Read ``length`` bytes from ``addr`` on; return them and the pointer afterwards."""
+        self.sync()
+        out = bytearray(length)
+        read = self.regs.read
+        nxt = self.next_address
+        for i in range(length):
+            out[i] = read(addr)
+            addr = nxt(addr, increment)
+        return bytes(out), addr
+
+    def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
+        """Write ``data`` from ``addr`` on; return the bytes ACKed and the pointer afterwards."""
+        self.sync()
+        write = self.regs.write
+        for value in data:
+            write(addr, value)
+            addr = self.next_address(addr, increment)
+        return len(data), addr
+
+    def end_access(self) -> None:
+        """An IIC transaction or SPI frame ended (chips with block rules override)."""
+
+    # -- IIC addressing -------------------------------------------------------------------------
+    def i2c_subaddress(self, byte: int) -> tuple[int, bool]:
+        """Decode the sub-address byte into (register pointer, auto-increment)."""
+        return byte, True
+
+    def i2c_acknowledges(self) -> bool:
+        """Whether the chip ACKs its address now (a chip that stopped answering does not)."""
+        return self.responding
+
+    def three_wire(self) -> bool:
+        """Whether the chip is set to 3-wire SPI (SDIO only). Chips with that option override."""
+        return False
+
+    def report(self, message: str) -> None:
+        """Record a hardware misuse of this chip."""
+        self.misuse.report(self.clock.now_ns, self.name, message)
+
+    def channels(self) -> tuple[ChannelSpec, ...]:
+        """The chip's measurable channels as currently configured."""
+        return ()
+
+
+class SensorChip(RegisterChip):
+    """A chip with a physical 3-axis input in its own axes, read from a source at any time."""
+
+    quantity: ClassVar[str] = ""
+
+    def __init__(self, clock: VirtualClock, *, rng: np.random.Generator | None = None,
+                 name: str | None = None, misuse: MisuseLog | None = None) -> None:
+        super().__init__(clock, name=name, misuse=misuse)
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.noise = NoiseStream(self.rng)
+        self._source: InputSource = _zero
+        self.temperature_c: float = 25.0
+
+    def connect_input(self, source: InputSource) -> None:
+        """``source(t_ns)`` gives the physical input in chip axes (SI units, field in gauss)."""
+        if not callable(source):
+            raise ConfigError("source", source, "a callable taking virtual time in ns")
+        self._source = source
+
+    def set_constant_input(self, value: Vector) -> None:
+        """Hold the physical input at ``value`` (chip axes, SI units, field in gauss)."""
+        vec = tuple(float(v) for v in value)
+        if len(vec) != 3:
+            raise ConfigError("value", value, "three components (x, y, z)")
+        self._source = lambda _t, v=vec: v
+
+    def physical_input(self, t_ns: int) -> Vector:
+        return self._source(t_ns)
+
+
+def _zero(_t: int) -> Vector:
+    return (0.0, 0.0, 0.0)
+
+
+class I2CRegisterPort:
+    """IIC front end of a register chip: the first written byte sets the register pointer."""
+
+    __slots__ = ("_expect_pointer", "address", "chip", "increment", "pointer")
+
+    def __init__(self, chip: RegisterChip, address: int) -> None:
+        self.chip = chip
+        self.address = address
+        self.pointer = 0
+        self.increment = True
+        self._expect_pointer = False
+
+    def i2c_start(self, read: bool) -> bool:
+        if not self.chip.i2c_acknowledges():
+            return False
+        self._expect_pointer = not read
+        return True
+
+    def i2c_write(self, data: bytes) -> int:
+        chip = self.chip
+        if self._expect_pointer:
+            self._expect_pointer = False
+            self.pointer, self.increment = chip.i2c_subaddress(data[0])
+            data = data[1:]
+            if not data:
+                return 1
+            acked, self.pointer = chip.write_block(self.pointer, data, self.increment)
+            return 1 + acked
+        acked, self.pointer = chip.write_block(self.pointer, data, self.increment)
+        return acked
+
+    def i2c_read(self, length: int) -> bytes:
+        data, self.pointer = self.chip.read_block(self.pointer, length, self.increment)
+        return data
+
+    def i2c_stop(self) -> None:
+        self.chip.end_access()
+
+
+class SPIRegisterPort:
+    """SPI front end: command byte = R/W (bit 7), multi-byte (bit 6), address (bits 5..0).
+
+    ``wiring`` is how the board connects the chip: '4-wire' (SDO to MISO) or '3-wire' (SDIO
+    only). ``chip_three_wire()`` says which the chip is set to; when they disagree, the chip's
+    output never reaches the master, which reads the idle line (0xFF).
+    """
+
+    __slots__ = ("_addr", "_increment", "_read", "_started", "chip", "wiring")
+
+    def __init__(self, chip: RegisterChip, wiring: str = "4-wire") -> None:
+        if wiring not in ("4-wire", "3-wire"):
+            raise ConfigError("wiring", wiring, "'4-wire' or '3-wire'")
+        self.chip = chip
+        self.wiring = wiring
+        self._started = False
+        self._addr = 0
+        self._read = False
+        self._increment = False
+
+    def spi_select(self) -> None:
+        self._started = False
+
+    def spi_exchange(self, data: bytes) -> bytes:
+        chip = self.chip
+        out = bytearray(len(data))
+        i = 0
+        if not self._started and data:
+            cmd = data[0]
+            self._read = bool(cmd & 0x80)
+            self._increment = bool(cmd & 0x40)
+            self._addr = cmd & 0x3F
+            self._started = True
+            out[0] = 0xFF
+            i = 1
+        rest = data[i:]
+        if rest:
+            if self._read:
+                values, self._addr = chip.read_block(self._addr, len(rest), self._increment)
+                if (self.wiring == "3-wire") != chip.three_wire():
+                    values = b"\xff" * len(rest)
+                out[i:] = values
+            else:
+                _, self._addr = chip.write_block(self._addr, rest, self._increment)
+                out[i:] = b"\xff" * len(rest)
+        return bytes(out)
+
+    def spi_deselect(self) -> None:
+        self._started = False
+        self.chip.end_access()

@@ -1,0 +1,196 @@
+"""The virtual clock: integer nanoseconds and an event queue.
+
+Time passes only when something spends it (a bus transaction, a delay, a compute cost). Events are
+callbacks scheduled for a virtual time; :meth:`VirtualClock.advance` fires the ones that fall due,
+in time order (ties in the order they were scheduled), with ``now_ns`` set to each event's time
+while it runs.
+
+In real-time mode the clock still counts virtual nanoseconds, but :meth:`advance` waits until the
+wall clock has caught up, so virtual time follows wall time; :meth:`lag_ns` tells how far the host
+has fallen behind.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time as _time
+from collections.abc import Callable
+from typing import Any
+
+from .errors import ConfigError
+
+
+class Event:
+    """A scheduled callback; :meth:`cancel` removes it from the queue."""
+
+    __slots__ = ("args", "callback", "cancelled", "time_ns")
+
+    def __init__(self, time_ns: int, callback: Callable[..., Any], args: tuple) -> None:
+        self.time_ns = time_ns
+        self.callback = callback
+        self.args = args
+        self.cancelled = False
+
+    def cancel(self) -> None:
+        self.cancelled = True
+
+    def __repr__(self) -> str:
+        state = " cancelled" if self.cancelled else ""
+        return f"<Event at {self.time_ns} ns {self.callback!r}{state}>"
+
+
+class VirtualClock:
+    """One rig's clock. ``now_ns`` is the current virtual time in integer nanoseconds."""
+
+    def __init__(self, *, realtime: bool = False, realtime_factor: float = 1.0) -> None:
+        self.now_ns = 0
+        self._queue: list[tuple[int, int, Event]] = []
+        self._order = itertools.count()
+        self._realtime = False
+        self._factor = 1.0
+        self._wall_origin_ns = 0
+        self._virtual_origin_ns = 0
+        if realtime:
+            self.set_realtime(True, realtime_factor)
+
+    # -- events ---------------------------------------------------------------------------------
+    def schedule_at(self, time_ns: int, callback: Callable[..., Any], *args: Any) -> Event:
+        """Run ``callback(*args)`` when virtual time reaches ``time_ns``."""
+        if not isinstance(time_ns, int) or time_ns < self.now_ns:
+            raise ConfigError("time_ns", time_ns, f"an integer >= now_ns ({self.now_ns})")
+        event = Event(time_ns, callback, args)
+        heapq.heappush(self._queue, (time_ns, next(self._order), event))
+        return event
+
+    def schedule_after(self, delay_ns: int, callback: Callable[..., Any], *args: Any) -> Event:
+        """Run ``callback(*args)`` ``delay_ns`` nanoseconds from now."""
+        if not isinstance(delay_ns, int) or delay_ns < 0:
+            raise ConfigError("delay_ns", delay_ns, "an integer >= 0")
+        return self.schedule_at(self.now_ns + delay_ns, callback, *args)
+
+    def cancel(self, event: Event) -> None:
+        event.cancel()
+
+    def next_event_ns(self) -> int | None:
+        """Time of the earliest pending event, or None."""
+        queue = self._queue
+        while queue and queue[0][2].cancelled:
+            heapq.heappop(queue)
+        return queue[0][0] if queue else None
+
+    @property
+    def pending(self) -> int:
+        """Number of events still to fire (cancelled ones excluded)."""
+        return sum(1 for _, _, e in self._queue if not e.cancelled)
+
+    # -- passing time ---------------------------------------------------------------------------
+    def advance(self, ns: int) -> None:
+        """Let ``ns`` nanoseconds pass, firing every event that falls due on the way."""
+        if ns < 0 or not isinstance(ns, int):
+            raise ConfigError("ns", ns, "an integer number of nanoseconds >= 0")
+        target = self.now_ns + ns
+        queue = self._queue
+        if queue and queue[0][0] <= target:
+            self._fire_until(target)
+        if self._realtime:
+            self._follow_wall(target)
+        self.now_ns = target
+
+    def advance_to(self, time_ns: int) -> None:
+        """Advance to the absolute virtual time ``time_ns`` (not earlier than now)."""
+        if not isinstance(time_ns, int) or time_ns < self.now_ns:
+            raise ConfigError("time_ns", time_ns, f"an integer >= now_ns ({self.now_ns})")
+        self.advance(time_ns - self.now_ns)
+
+    def run_until_idle(self, limit_ns: int) -> None:
+        """Fire events one after another until none is left or ``limit_ns`` is reached."""
+        while True:
+            nxt = self.next_event_ns()
+            if nxt is None or nxt > limit_ns:
+                break
+            self.advance_to(nxt)
+
+    def _fire_until(self, target: int) -> None:
+        queue = self._queue
+        while queue and queue[0][0] <= target:
+            time_ns, _, event = heapq.heappop(queue)
+            if event.cancelled:
+                continue
+            if self._realtime:
+                self._follow_wall(time_ns)
+            self.now_ns = time_ns
+            event.callback(*event.args)
+
+    # -- real time ------------------------------------------------------------------------------
+    def set_realtime(self, enabled: bool, factor: float = 1.0) -> None:
+        """Make virtual time follow the wall clock (``factor`` virtual seconds per wall second)."""
+        if not isinstance(factor, int | float) or not factor > 0:
+            raise ConfigError("realtime_factor", factor, "a number > 0")
+        self._realtime = bool(enabled)
+        self._factor = float(factor)
+        self._wall_origin_ns = _time.monotonic_ns()
+        self._virtual_origin_ns = self.now_ns
+
+    @property
+    def realtime(self) -> bool:
+        return self._realtime
+
+    def _wall_deadline_ns(self, virtual_ns: int) -> int:
+        return self._wall_origin_ns + int((virtual_ns - self._virtual_origin_ns) / self._factor)
+
+    def _follow_wall(self, virtual_ns: int) -> None:
+        wait = self._wall_deadline_ns(virtual_ns) - _time.monotonic_ns()
+        if wait > 0:
+            _time.sleep(wait / 1e9)
+
+    def lag_ns(self) -> int:
+        """In real-time mode: how far virtual time is behind the wall clock (0 when on time)."""
+        if not self._realtime:
+            return 0
+        wall_elapsed = _time.monotonic_ns() - self._wall_origin_ns
+        virtual_due = self._virtual_origin_ns + int(wall_elapsed * self._factor)
+        return max(0, virtual_due - self.now_ns)
+
+    # -- stand-in for the time module -------------------------------------------------------------
+    def time_module(self, epoch_s: float = 0.0) -> VirtualTime:
+        """An object with the ``time`` module's clock functions, bound to this clock."""
+        return VirtualTime(self, epoch_s)
+
+
+class VirtualTime:
+    """Drop-in for the ``time`` module: ``some_module.time = clock.time_module()``.
+
+    ``sleep`` advances the virtual clock; ``monotonic``, ``perf_counter`` and ``time`` read it.
+    Every other attribute falls through to the real ``time`` module (``strftime`` and friends).
+    """
+
+    def __init__(self, clock: VirtualClock, epoch_s: float = 0.0) -> None:
+        self._clock = clock
+        self._epoch_ns = round(epoch_s * 1e9)
+
+    def sleep(self, seconds: float) -> None:
+        if not isinstance(seconds, int | float) or seconds < 0 or seconds != seconds:
+            raise ValueError("sleep length must be a non-negative number")
+        self._clock.advance(round(seconds * 1e9))
+
+    def monotonic_ns(self) -> int:
+        return self._clock.now_ns
+
+    def perf_counter_ns(self) -> int:
+        return self._clock.now_ns
+
+    def time_ns(self) -> int:
+        return self._epoch_ns + self._clock.now_ns
+
+    def monotonic(self) -> float:
+        return self._clock.now_ns / 1e9
+
+    def perf_counter(self) -> float:
+        return self._clock.now_ns / 1e9
+
+    def time(self) -> float:
+        return (self._epoch_ns + self._clock.now_ns) / 1e9
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(_time, name)

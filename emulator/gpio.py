@@ -1,0 +1,88 @@
+"""GPIO lines: a level, a direction, and edge callbacks.
+
+A :class:`Pin` is one wire between the MCU and a chip. The MCU sets its direction; whoever drives
+it (the MCU for an output such as CE, a chip for IRQ/DRDY/INT) changes the level, and every change
+calls the edge callbacks registered for it. A chip that computes its outputs lazily registers a
+``refresh`` function, which the pin calls before its level is read, so a polled pin is always
+up to date with virtual time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from .clock import VirtualClock
+from .errors import MisuseLog, check_choice
+
+EdgeCallback = Callable[["Pin", int], None]
+EDGES = ("rising", "falling", "both")
+
+
+class Pin:
+    """One GPIO line. ``value`` reads the level (0/1); writing it drives an MCU output."""
+
+    def __init__(self, name: str, clock: VirtualClock, direction: str = "in", level: int = 0,
+                 misuse: MisuseLog | None = None) -> None:
+        check_choice("direction", direction, ("in", "out"))
+        self.name = name
+        self.clock = clock
+        self.direction = direction
+        self._level = 1 if level else 0
+        self._callbacks: list[tuple[str, EdgeCallback]] = []
+        self._refresh: Callable[[], None] | None = None
+        self.misuse = misuse or MisuseLog()
+        self.edges = 0
+
+    # -- the MCU side ---------------------------------------------------------------------------
+    @property
+    def value(self) -> int:
+        if self._refresh is not None:
+            self._refresh()
+        return self._level
+
+    @value.setter
+    def value(self, level: int) -> None:
+        if self.direction != "out":
+            self.misuse.report(self.clock.now_ns, self.name,
+                               "write to a pin configured as input is ignored")
+            return
+        self.drive(level)
+
+    def set_direction(self, direction: str) -> None:
+        check_choice("direction", direction, ("in", "out"))
+        self.direction = direction
+
+    # -- the chip side --------------------------------------------------------------------------
+    def drive(self, level: int) -> None:
+        """Set the line's level (from whichever side drives it); fire callbacks on a change."""
+        level = 1 if level else 0
+        if level == self._level:
+            return
+        self._level = level
+        self.edges += 1
+        edge = "rising" if level else "falling"
+        for wanted, callback in tuple(self._callbacks):
+            if wanted == "both" or wanted == edge:
+                callback(self, level)
+
+    def set_refresh(self, refresh: Callable[[], None] | None) -> None:
+        """Called before every read of ``value`` (for chips that update lazily)."""
+        self._refresh = refresh
+
+    # -- edge callbacks -------------------------------------------------------------------------
+    def on_edge(self, callback: EdgeCallback, edge: str = "both") -> EdgeCallback:
+        """Call ``callback(pin, level)`` on every ``edge`` ('rising', 'falling', 'both')."""
+        check_choice("edge", edge, EDGES)
+        self._callbacks.append((edge, callback))
+        return callback
+
+    def remove_callback(self, callback: EdgeCallback) -> None:
+        self._callbacks = [(e, c) for e, c in self._callbacks if c is not callback]
+
+    @property
+    def has_listeners(self) -> bool:
+        """True when someone waits for edges (a lazy chip must then schedule its changes)."""
+        return bool(self._callbacks)
+
+    def __repr__(self) -> str:
+        return f"<Pin {self.name} {self.direction} level={self._level}>"

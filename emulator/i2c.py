@@ -1,0 +1,267 @@
+"""The IIC bus: 7-bit addresses, START / repeated START / STOP, per-byte ACK, and exact timing.
+
+A transaction is a list of messages joined by repeated STARTs and ended by one STOP, like Linux's
+``i2c_rdwr``: each message addresses one device for writing some bytes or for reading some bytes.
+The addressed device decides every ACK of what the master writes; the master ACKs every byte it
+reads except the last, which it NACKs (the IIC specification's rule for ending a read).
+
+Timing: the bus spends, on the rig's clock, the duration of each phase as the master's
+:class:`I2CTiming` gives it. For a hardware master that is the transaction's SCL clock count
+(9 per byte) plus one bit time for each START, repeated START and STOP, times the bit period.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+from .clock import VirtualClock
+from .errors import ConfigError, NackError
+
+ADDRESS_MIN = 0x08
+ADDRESS_MAX = 0x77
+
+
+class I2CTarget(Protocol):
+    """What a device on the bus implements (one call per phase of the transaction)."""
+
+    def i2c_start(self, read: bool) -> bool:
+        """Addressed after START or repeated START; return True to ACK the address."""
+
+    def i2c_write(self, data: bytes) -> int:
+        """Bytes written by the master; return how many were ACKed before the first NACK."""
+
+    def i2c_read(self, length: int) -> bytes:
+        """Return ``length`` bytes for the master to read."""
+
+    def i2c_stop(self) -> None:
+        """The transaction ended (STOP, or a repeated START to another message)."""
+
+
+@dataclass(frozen=True)
+class I2CTiming:
+    """Durations of the phases of an IIC transaction, in integer picoseconds.
+
+    ``write_byte_ps`` is one byte driven by the master (8 data clocks and the clock on which it
+    reads the ACK); ``read_byte_ps`` one byte read by it (8 data clocks and the clock on which it
+    drives ACK or NACK). ``bit_period_ps`` is set for a master with a uniform SCL period.
+    """
+
+    name: str
+    start_ps: int
+    restart_ps: int
+    stop_ps: int
+    write_byte_ps: int
+    read_byte_ps: int
+    bit_period_ps: int | None = None
+
+    HARDWARE_MAX_HZ = 1_000_000
+
+    @classmethod
+    def hardware(cls, hz: int = 100_000) -> I2CTiming:
+        """A hardware master with SCL at ``hz``: every clock, START, Sr and STOP one bit time."""
+        integer = isinstance(hz, int) and not isinstance(hz, bool)
+        if not integer or not 1_000 <= hz <= cls.HARDWARE_MAX_HZ:
+            raise ConfigError(
+                "hz", hz, f"an integer SCL rate from 1000 to {cls.HARDWARE_MAX_HZ} Hz "
+                "(standard mode 100000, fast mode 400000, fast mode plus 1000000)"
+            )
+        period = 10**12 // hz
+        return cls(f"hw-{hz // 1000}k" if hz % 1000 == 0 else f"hw-{hz}", period, period,
+                   period, 9 * period, 9 * period, period)
+
+    @classmethod
+    def bitbang(cls, half_bit_cycles: int, cpu_hz: int = 72_000_000,
+                overhead_cycles_per_bit: int = 0) -> I2CTiming:
+        """A bit-banged master whose SCL low and high halves are each ``half_bit_cycles`` long.
+
+        ``overhead_cycles_per_bit`` adds the GPIO writes and loop control of one clock.
+        START and STOP each take two half-bit delays, like one clock.
+        """
+        if not isinstance(half_bit_cycles, int) or half_bit_cycles < 1:
+            raise ConfigError("half_bit_cycles", half_bit_cycles, "an integer >= 1 MCU cycle")
+        if not isinstance(cpu_hz, int) or not 1_000_000 <= cpu_hz <= 1_000_000_000:
+            raise ConfigError("cpu_hz", cpu_hz, "an integer from 1 MHz to 1 GHz")
+        if not isinstance(overhead_cycles_per_bit, int) or overhead_cycles_per_bit < 0:
+            raise ConfigError("overhead_cycles_per_bit", overhead_cycles_per_bit, "an integer >= 0")
+        bit_cycles = 2 * half_bit_cycles + overhead_cycles_per_bit
+        period = bit_cycles * 10**12 // cpu_hz
+        if 10**12 // period > cls.HARDWARE_MAX_HZ * 5:
+            raise ConfigError("half_bit_cycles", half_bit_cycles,
+                              "a delay giving SCL <= 5 MHz at this CPU clock")
+        return cls(f"bitbang-{half_bit_cycles}cyc", period, period, period,
+                   9 * period, 9 * period, period)
+
+    def transaction_ps(self, segments: int, written: int, read: int) -> int:
+        """Duration of a complete transaction of ``segments`` messages and the given bytes.
+
+        ``written`` counts every byte the master drives, address bytes included.
+        """
+        return (self.start_ps + (segments - 1) * self.restart_ps + self.stop_ps
+                + written * self.write_byte_ps + read * self.read_byte_ps)
+
+    @staticmethod
+    def scl_clocks(written: int, read: int) -> int:
+        """SCL clocks of the byte phases: 9 for each byte."""
+        return 9 * (written + read)
+
+    @property
+    def scl_hz(self) -> float | None:
+        return None if self.bit_period_ps is None else 1e12 / self.bit_period_ps
+
+
+@dataclass(frozen=True)
+class I2CMessage:
+    """One message of a logged transaction."""
+
+    address: int
+    read: bool
+    data: bytes
+    acked: int
+
+
+@dataclass(frozen=True)
+class I2CTransaction:
+    """One logged transaction: its messages, its time span and its clock count."""
+
+    bus: str
+    start_ns: int
+    end_ns: int
+    messages: tuple[I2CMessage, ...]
+    scl_clocks: int
+    nack: bool
+
+    @property
+    def duration_ns(self) -> int:
+        return self.end_ns - self.start_ns
+
+
+def check_address(address: int) -> None:
+    if not isinstance(address, int) or isinstance(address, bool) \
+            or not ADDRESS_MIN <= address <= ADDRESS_MAX:
+        raise ConfigError("address", address,
+                          f"a 7-bit IIC address from 0x{ADDRESS_MIN:02X} to 0x{ADDRESS_MAX:02X}")
+
+
+class I2CBus:
+    """One IIC bus of a board, mastered by the MCU; devices attach at 7-bit addresses."""
+
+    def __init__(self, clock: VirtualClock, timing: I2CTiming | None = None,
+                 name: str = "i2c") -> None:
+        self.clock = clock
+        self.name = name
+        self.timing = timing or I2CTiming.hardware(100_000)
+        self.devices: dict[int, I2CTarget] = {}
+        self.log: list[I2CTransaction] | None = None
+        self.transactions = 0
+        self._carry_ps = 0
+
+    # -- wiring ---------------------------------------------------------------------------------
+    def attach(self, address: int, device: I2CTarget) -> None:
+        check_address(address)
+        if address in self.devices:
+            raise ConfigError("address", address,
+                              f"a free address on {self.name}; 0x{address:02X} already has "
+                              f"{type(self.devices[address]).__name__}")
+        self.devices[address] = device
+
+    def detach(self, address: int) -> None:
+        self.devices.pop(address, None)
+
+    def set_timing(self, timing: I2CTiming) -> None:
+        self.timing = timing
+
+    def enable_log(self, enabled: bool = True) -> None:
+        """Record every transaction in ``self.log`` (off by default)."""
+        self.log = [] if enabled else None
+
+    # -- transactions ---------------------------------------------------------------------------
+    def _spend(self, ps: int) -> None:
+        ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
+        self.clock.advance(ns)
+
+    def transfer(self, messages: Sequence[tuple[int, bytes | int]]) -> list[bytes]:
+        """Run one combined transaction: ``(address, bytes)`` writes, ``(address, n)`` reads.
+
+        Returns the data of each read message. A NACK ends the transaction with STOP (its time
+        is spent) and raises :class:`NackError`.
+        """
+        if not messages:
+            raise ConfigError("messages", messages, "at least one (address, bytes|length) message")
+        t = self.timing
+        start_ns = self.clock.now_ns
+        logged: list[I2CMessage] | None = [] if self.log is not None else None
+        results: list[bytes] = []
+        written = read = 0
+        nack: NackError | None = None
+        active: I2CTarget | None = None
+        for index, (address, payload) in enumerate(messages):
+            check_address(address)
+            is_read = isinstance(payload, int)
+            if is_read and payload < 0:
+                raise ConfigError("length", payload, "a read length >= 0")
+            if active is not None:
+                active.i2c_stop()
+            self._spend((t.start_ps if index == 0 else t.restart_ps) + t.write_byte_ps)
+            written += 1
+            device = self.devices.get(address)
+            active = device
+            if device is None or not device.i2c_start(is_read):
+                active = None
+                nack = NackError(address, "address")
+                if logged is not None:
+                    logged.append(I2CMessage(address, is_read, b"", 0))
+                break
+            if is_read:
+                data = bytes(device.i2c_read(payload)) if payload else b""
+                self._spend(payload * t.read_byte_ps)
+                read += payload
+                results.append(data)
+                if logged is not None:
+                    logged.append(I2CMessage(address, True, data, payload))
+            else:
+                data = bytes(payload)
+                acked = device.i2c_write(data) if data else 0
+                sent = min(len(data), acked + 1)
+                self._spend(sent * t.write_byte_ps)
+                written += sent
+                if logged is not None:
+                    logged.append(I2CMessage(address, False, data, acked))
+                if acked < len(data):
+                    nack = NackError(address, f"data byte {acked}")
+                    break
+        if active is not None:
+            active.i2c_stop()
+        self._spend(t.stop_ps)
+        self.transactions += 1
+        if logged is not None:
+            self.log.append(I2CTransaction(self.name, start_ns, self.clock.now_ns, tuple(logged),
+                                           t.scl_clocks(written, read), nack is not None))
+        if nack is not None:
+            raise nack
+        return results
+
+    def write(self, address: int, data: bytes) -> None:
+        """START, address+W, ``data``, STOP."""
+        self.transfer(((address, data),))
+
+    def read(self, address: int, length: int) -> bytes:
+        """START, address+R, ``length`` bytes, STOP."""
+        return self.transfer(((address, length),))[0]
+
+    def write_read(self, address: int, data: bytes, length: int) -> bytes:
+        """START, address+W, ``data``, repeated START, address+R, ``length`` bytes, STOP."""
+        return self.transfer(((address, data), (address, length)))[0]
+
+    def quick(self, address: int, read: bool = False) -> bool:
+        """Zero-length transfer (SMBus quick command, used to probe): True if ACKed."""
+        try:
+            self.transfer(((address, 0 if read else b""),))
+        except NackError:
+            return False
+        return True
+
+    def scan(self) -> list[int]:
+        """Probe every address as ``i2cdetect`` does; return the ones that ACK."""
+        return [a for a in range(ADDRESS_MIN, ADDRESS_MAX + 1) if self.quick(a)]

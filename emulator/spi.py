@@ -1,0 +1,191 @@
+"""The SPI bus: chip-select lines, clock mode and bit order per device, full-duplex bytes.
+
+A *frame* is the time one chip select is held low. Within a frame every byte the master shifts
+out is exchanged for one the device shifts back; the device sees where frames begin and end.
+
+Mode and bit order belong to both sides. When the master's clock mode samples on the other clock
+edge than the device expects (modes 0/3 sample on the rising edge, 1/2 on the falling edge), each
+side sees the other's bit stream one bit late; when the bit orders differ, every byte arrives
+reversed. That is what silicon shows, and the bus reports it to the misuse log once per device.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+from .clock import VirtualClock
+from .errors import ConfigError, MisuseLog, check_choice
+
+SPI_MAX_HZ = 50_000_000
+_REVERSED = bytes(int(f"{b:08b}"[::-1], 2) for b in range(256))
+
+
+class SPITarget(Protocol):
+    """What a device on the bus implements."""
+
+    def spi_select(self) -> None:
+        """Chip select went low: a frame begins."""
+
+    def spi_exchange(self, data: bytes) -> bytes:
+        """Bytes shifted in by the device; return as many bytes shifted out."""
+
+    def spi_deselect(self) -> None:
+        """Chip select went high: the frame ended."""
+
+
+@dataclass
+class _Slot:
+    device: SPITarget
+    mode: int
+    lsb_first: bool
+    mismatch_reported: bool = False
+
+
+def _sampling_edge(mode: int) -> int:
+    """0 for the rising edge (modes 0 and 3), 1 for the falling edge (modes 1 and 2)."""
+    return (mode >> 1 ^ mode) & 1
+
+
+def _shift_one_bit_late(data: bytes, first_bit: int) -> bytes:
+    """The stream as seen by a receiver sampling one bit late (MSB-first view)."""
+    value = int.from_bytes(data, "big") if data else 0
+    n = len(data) * 8
+    shifted = (value >> 1) | (first_bit << (n - 1)) if n else 0
+    return shifted.to_bytes(len(data), "big")
+
+
+class SPIBus:
+    """One SPI bus of a board: the MCU is master; devices sit on numbered chip selects."""
+
+    def __init__(self, clock: VirtualClock, name: str = "spi", hz: int = 9_000_000,
+                 mode: int = 0, lsb_first: bool = False, misuse: MisuseLog | None = None,
+                 cs_setup_ns: int = 0) -> None:
+        self.clock = clock
+        self.name = name
+        self.misuse = misuse or MisuseLog()
+        self._slots: dict[int, _Slot] = {}
+        self._selected: int | None = None
+        self.cs_setup_ns = cs_setup_ns
+        self.set_clock(hz)
+        self.set_mode(mode, lsb_first)
+        self.log: list[tuple[int, int, int, bytes, bytes]] | None = None
+        self._carry_ps = 0
+
+    # -- configuration --------------------------------------------------------------------------
+    def set_clock(self, hz: int) -> None:
+        if not isinstance(hz, int) or isinstance(hz, bool) or not 1_000 <= hz <= SPI_MAX_HZ:
+            raise ConfigError("hz", hz, f"an integer SPI clock from 1000 to {SPI_MAX_HZ} Hz")
+        self.hz = hz
+        self._byte_ps = 8 * 10**12 // hz
+
+    def set_mode(self, mode: int, lsb_first: bool = False) -> None:
+        check_choice("mode", mode, (0, 1, 2, 3))
+        self.mode = mode
+        self.lsb_first = bool(lsb_first)
+
+    def attach(self, cs: int, device: SPITarget, mode: int = 0, lsb_first: bool = False) -> None:
+        """Wire ``device`` to chip select ``cs``; ``mode`` and bit order are what it expects."""
+        if not isinstance(cs, int) or cs < 0:
+            raise ConfigError("cs", cs, "a chip-select number >= 0")
+        if cs in self._slots:
+            raise ConfigError("cs", cs, f"a free chip select on {self.name}")
+        check_choice("mode", mode, (0, 1, 2, 3))
+        self._slots[cs] = _Slot(device, mode, lsb_first)
+
+    @property
+    def chip_selects(self) -> list[int]:
+        return sorted(self._slots)
+
+    def enable_log(self, enabled: bool = True) -> None:
+        """Record (cs, start_ns, end_ns, mosi, miso) of every exchange in ``self.log``."""
+        self.log = [] if enabled else None
+
+    # -- frames ---------------------------------------------------------------------------------
+    def select(self, cs: int) -> None:
+        """Pull chip select ``cs`` low (a frame begins)."""
+        if self._selected is not None:
+            raise ConfigError("cs", cs, f"no other chip select while {self._selected} is low")
+        slot = self._slots.get(cs)
+        if slot is None:
+            raise ConfigError("cs", cs, f"a wired chip select of {self.name}: {self.chip_selects}")
+        self._selected = cs
+        if self.cs_setup_ns:
+            self.clock.advance(self.cs_setup_ns)
+        slot.device.spi_select()
+
+    def deselect(self) -> None:
+        """Release the selected chip select (the frame ends)."""
+        cs = self._selected
+        if cs is None:
+            return
+        self._selected = None
+        self._slots[cs].device.spi_deselect()
+
+    def exchange(self, data: bytes) -> bytes:
+        """Shift ``data`` out and as many bytes in, within the current frame."""
+        cs = self._selected
+        if cs is None:
+            raise ConfigError("exchange", "no chip select low", "select(cs) before exchanging")
+        slot = self._slots[cs]
+        start = self.clock.now_ns
+        mosi = bytes(data)
+        seen = self._as_seen(slot, mosi, idle_bit=0)
+        miso = bytes(slot.device.spi_exchange(seen))
+        miso = self._as_seen(slot, miso, idle_bit=1)
+        ns, self._carry_ps = divmod(self._carry_ps + len(mosi) * self._byte_ps, 1000)
+        self.clock.advance(ns)
+        if self.log is not None:
+            self.log.append((cs, start, self.clock.now_ns, mosi, miso))
+        return miso
+
+    def transfer(self, cs: int, data: bytes) -> bytes:
+        """One whole frame: select, exchange ``data``, deselect."""
+        self.select(cs)
+        try:
+            return self.exchange(data)
+        finally:
+            self.deselect()
+
+    def device(self, cs: int) -> SPIDeviceHandle:
+        """A handle that satisfies the firmware HAL's SPI device protocol for ``cs``."""
+        if cs not in self._slots:
+            raise ConfigError("cs", cs, f"a wired chip select of {self.name}: {self.chip_selects}")
+        return SPIDeviceHandle(self, cs)
+
+    def _as_seen(self, slot: _Slot, data: bytes, idle_bit: int) -> bytes:
+        if slot.mode == self.mode and slot.lsb_first == self.lsb_first:
+            return data
+        if not slot.mismatch_reported:
+            slot.mismatch_reported = True
+            self.misuse.report(self.clock.now_ns, self.name,
+                               f"master in mode {self.mode}{' LSB-first' if self.lsb_first else ''}"
+                               f" talks to a device expecting mode {slot.mode}"
+                               f"{' LSB-first' if slot.lsb_first else ''}")
+        if slot.lsb_first != self.lsb_first:
+            data = data.translate(_REVERSED)
+        if _sampling_edge(slot.mode) != _sampling_edge(self.mode):
+            data = _shift_one_bit_late(data, idle_bit)
+        return data
+
+
+class SPIDeviceHandle:
+    """One chip select of a bus, as the firmware sees it (HAL ``SPIDevice``)."""
+
+    __slots__ = ("bus", "cs")
+
+    def __init__(self, bus: SPIBus, cs: int) -> None:
+        self.bus = bus
+        self.cs = cs
+
+    def transfer(self, data: bytes) -> bytes:
+        return self.bus.transfer(self.cs, data)
+
+    def select(self) -> None:
+        self.bus.select(self.cs)
+
+    def exchange(self, data: bytes) -> bytes:
+        return self.bus.exchange(data)
+
+    def deselect(self) -> None:
+        self.bus.deselect()

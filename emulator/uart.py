@@ -1,0 +1,158 @@
+"""UART: asynchronous serial with real byte times on the virtual clock.
+
+Each byte occupies the line for (1 start + data + parity + stop) bits at the baud rate, one after
+another. Transmission is lazy: :meth:`UART.write` queues the bytes with their completion times, and
+the receiving side sees each byte once virtual time has passed its last stop bit. A receiver with
+a bounded FIFO that is not read in time loses the newest bytes and counts an overrun, as a UART's
+ORE flag does. Two ends whose frame settings differ cannot decode each other: every byte becomes
+a framing error, counted and reported.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .clock import VirtualClock
+from .errors import ConfigError, MisuseLog, check_choice
+
+
+@dataclass(frozen=True)
+class UARTFormat:
+    """Frame settings: baud, data bits, parity ('N', 'E', 'O') and stop bits (1, 1.5, 2)."""
+
+    baud: int = 115_200
+    data_bits: int = 8
+    parity: str = "N"
+    stop_bits: float = 1
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.baud, int) or not 50 <= self.baud <= 12_000_000:
+            raise ConfigError("baud", self.baud, "an integer from 50 to 12000000")
+        check_choice("data_bits", self.data_bits, (5, 6, 7, 8, 9))
+        check_choice("parity", self.parity, ("N", "E", "O"))
+        check_choice("stop_bits", self.stop_bits, (1, 1.5, 2))
+
+    @property
+    def frame_bits(self) -> float:
+        return 1 + self.data_bits + (self.parity != "N") + self.stop_bits
+
+    @property
+    def byte_ps(self) -> int:
+        """One byte's time on the line, in picoseconds."""
+        return round(self.frame_bits * 10**12 / self.baud)
+
+    def __str__(self) -> str:
+        stop = int(self.stop_bits) if self.stop_bits != 1.5 else 1.5
+        return f"{self.baud} {self.data_bits}{self.parity}{stop}"
+
+
+class UART:
+    """One UART port. Connect two with :meth:`connect`; bytes written on one arrive at the other."""
+
+    def __init__(self, clock: VirtualClock, name: str = "uart", fmt: UARTFormat | None = None,
+                 rx_fifo_size: int | None = None, misuse: MisuseLog | None = None) -> None:
+        if rx_fifo_size is not None and (not isinstance(rx_fifo_size, int) or rx_fifo_size < 1):
+            raise ConfigError("rx_fifo_size", rx_fifo_size, "None (unbounded) or an integer >= 1")
+        self.clock = clock
+        self.name = name
+        self.format = fmt or UARTFormat()
+        self.rx_fifo_size = rx_fifo_size
+        self.misuse = misuse or MisuseLog()
+        self.peer: UART | None = None
+        self._line_free_ps = 0
+        self._incoming: deque[tuple[int, int]] = deque()
+        self._rx = bytearray()
+        self.bytes_sent = 0
+        self.bytes_received = 0
+        self.overruns = 0
+        self.framing_errors = 0
+        self._listeners: list[Callable[[UART], None]] = []
+
+    def connect(self, peer: UART) -> None:
+        """Cross-connect TX and RX of two ports."""
+        self.peer = peer
+        peer.peer = self
+
+    def configure(self, fmt: UARTFormat) -> None:
+        self.format = fmt
+
+    # -- transmit -------------------------------------------------------------------------------
+    def write(self, data: bytes) -> int:
+        """Queue ``data`` for transmission; returns the number of bytes queued."""
+        data = bytes(data)
+        if not data:
+            return 0
+        now_ps = self.clock.now_ns * 1000
+        start = max(now_ps, self._line_free_ps)
+        step = self.format.byte_ps
+        self._line_free_ps = start + step * len(data)
+        self.bytes_sent += len(data)
+        peer = self.peer
+        if peer is not None:
+            peer._arrive(self, start, step, data)
+        return len(data)
+
+    @property
+    def tx_done_ns(self) -> int:
+        """When the last queued byte has left the line."""
+        return -(-self._line_free_ps // 1000)
+
+    def flush(self) -> None:
+        """Wait (advance the clock) until every queued byte has been sent."""
+        if self.tx_done_ns > self.clock.now_ns:
+            self.clock.advance_to(self.tx_done_ns)
+
+    # -- receive --------------------------------------------------------------------------------
+    def _arrive(self, sender: UART, start_ps: int, step_ps: int, data: bytes) -> None:
+        if sender.format != self.format:
+            self.framing_errors += len(data)
+            self.misuse.report(self.clock.now_ns, self.name,
+                               f"{len(data)} byte(s) at {sender.format} on a port set to "
+                               f"{self.format}: framing errors")
+            return
+        incoming = self._incoming
+        for i, byte in enumerate(data):
+            incoming.append((start_ps + (i + 1) * step_ps, byte))
+        if self._listeners:
+            done_ns = -(-(start_ps + len(data) * step_ps) // 1000)
+            self.clock.schedule_at(max(done_ns, self.clock.now_ns), self._notify)
+
+    def _notify(self) -> None:
+        for listener in tuple(self._listeners):
+            listener(self)
+
+    def on_receive(self, listener: Callable[[UART], None]) -> None:
+        """Call ``listener(uart)`` when a written chunk has completely arrived."""
+        self._listeners.append(listener)
+
+    def _collect(self) -> None:
+        incoming = self._incoming
+        if not incoming:
+            return
+        now_ps = self.clock.now_ns * 1000
+        rx = self._rx
+        limit = self.rx_fifo_size
+        while incoming and incoming[0][0] <= now_ps:
+            _, byte = incoming.popleft()
+            if limit is not None and len(rx) >= limit:
+                self.overruns += 1
+                continue
+            rx.append(byte)
+            self.bytes_received += 1
+
+    @property
+    def in_waiting(self) -> int:
+        """Bytes received and not yet read."""
+        self._collect()
+        return len(self._rx)
+
+    def read(self, size: int = -1) -> bytes:
+        """Return up to ``size`` received bytes (all with -1) without waiting."""
+        self._collect()
+        rx = self._rx
+        n = len(rx) if size < 0 else min(size, len(rx))
+        out = bytes(rx[:n])
+        del rx[:n]
+        return out

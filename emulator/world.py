@@ -1,0 +1,227 @@
+"""The world around the board: Earth's gravity and field, the airframe's motion and its iron.
+
+The world answers, for any virtual time, the three physical inputs of the sensors *in each
+chip's own axes*: specific force (what an accelerometer measures: ``f = a - g``, so flat and
+still it reads +1 g up), angular rate, and magnetic field. Motion is a :class:`Motion` object
+giving attitude, body rate and linear acceleration together, so the three are always consistent.
+Units: m/s^2, rad/s, gauss; angles in degrees only at the API's edges (``hold``, ``spin``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from . import rotation as rot
+from .clock import VirtualClock
+from .errors import ConfigError, check_choice
+
+Vector = tuple[float, float, float]
+STANDARD_GRAVITY = 9.80665
+QUANTITIES = ("specific_force", "angular_rate", "magnetic_field")
+
+
+@dataclass(frozen=True)
+class Earth:
+    """Gravity and the geomagnetic field at the test site (default: the paper's Guangzhou).
+
+    ``declination_deg`` is positive east; the paper gives 1 deg 32' west. The field's total
+    intensity of about 0.46 gauss follows hmc5883l.md section 7.1.
+    """
+
+    gravity_mps2: float = STANDARD_GRAVITY
+    field_gauss: float = 0.46
+    inclination_deg: float = 34.17
+    declination_deg: float = -(1 + 32 / 60)
+
+    def __post_init__(self) -> None:
+        if not 0 < self.gravity_mps2 < 30:
+            raise ConfigError("gravity_mps2", self.gravity_mps2, "a number between 0 and 30")
+        if not 0 <= self.field_gauss <= 1:
+            raise ConfigError("field_gauss", self.field_gauss, "a number from 0 to 1 gauss")
+        if not -90 <= self.inclination_deg <= 90:
+            raise ConfigError("inclination_deg", self.inclination_deg, "a number from -90 to 90")
+        if not -180 <= self.declination_deg <= 180:
+            raise ConfigError("declination_deg", self.declination_deg, "a number from -180 to 180")
+
+    @property
+    def field_enu(self) -> Vector:
+        """The field in East-North-Up gauss: horizontal toward magnetic north, dipping down."""
+        inc = math.radians(self.inclination_deg)
+        dec = math.radians(self.declination_deg)
+        horizontal = self.field_gauss * math.cos(inc)
+        return (horizontal * math.sin(dec), horizontal * math.cos(dec),
+                -self.field_gauss * math.sin(inc))
+
+
+@dataclass(frozen=True)
+class MotionState:
+    """Attitude (body to ENU), body angular rate (rad/s) and linear acceleration (ENU, m/s^2)."""
+
+    attitude: rot.Quaternion
+    body_rate: Vector = (0.0, 0.0, 0.0)
+    linear_accel: Vector = (0.0, 0.0, 0.0)
+
+
+class Motion(Protocol):
+    """A motion profile: the consistent state of the airframe at any time."""
+
+    def state(self, t_s: float) -> MotionState: ...
+
+
+@dataclass(frozen=True)
+class Hold:
+    """Held still at one attitude."""
+
+    attitude: rot.Quaternion
+
+    def state(self, t_s: float) -> MotionState:
+        return MotionState(self.attitude)
+
+
+@dataclass(frozen=True)
+class Spin:
+    """Constant body rate from ``start`` attitude at time ``t0_s``: q(t) = q0 exp(w (t-t0)/2)."""
+
+    start: rot.Quaternion
+    body_rate: Vector
+    t0_s: float = 0.0
+
+    def state(self, t_s: float) -> MotionState:
+        dt = t_s - self.t0_s
+        w = self.body_rate
+        q = rot.quat_multiply(self.start, rot.rotation_vector((w[0] * dt, w[1] * dt, w[2] * dt)))
+        return MotionState(q, w)
+
+
+@dataclass(frozen=True)
+class Mount:
+    """How a chip sits on the board: ``chip_from_body`` maps body-frame vectors to chip axes."""
+
+    chip_from_body: rot.Matrix = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+    @classmethod
+    def axes(cls, x: str, y: str, z: str) -> Mount:
+        """Chip axes named by body axes, e.g. ``Mount.axes('y', '-x', 'z')``."""
+        names = {"x": 0, "y": 1, "z": 2}
+        rows = []
+        for spec in (x, y, z):
+            sign = -1.0 if spec.startswith("-") else 1.0
+            axis = spec.lstrip("+-")
+            check_choice("axis", axis, tuple(names))
+            row = [0.0, 0.0, 0.0]
+            row[names[axis]] = sign
+            rows.append(tuple(row))
+        det = _det(rows)
+        if abs(det - 1.0) > 1e-9:
+            raise ConfigError("axes", (x, y, z), "a right-handed permutation of body axes")
+        return cls(tuple(rows))  # type: ignore[arg-type]
+
+    @classmethod
+    def misaligned(cls, x_deg: float, y_deg: float, z_deg: float) -> Mount:
+        """Small misalignment: the chip rotated by the given angles about body x, y, z."""
+        q = rot.rotation_vector(tuple(math.radians(a) for a in (x_deg, y_deg, z_deg)))
+        c = rot.to_matrix(q)
+        return cls(tuple(tuple(c[j][i] for j in range(3)) for i in range(3)))  # type: ignore
+
+
+@dataclass
+class Airframe:
+    """The airframe's magnetic disturbance: ``B_body' = soft_iron @ B_body + hard_iron``."""
+
+    hard_iron_gauss: Vector = (0.0, 0.0, 0.0)
+    soft_iron: rot.Matrix = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+def _det(m: Sequence[Sequence[float]]) -> float:
+    return (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]))
+
+
+@dataclass
+class World:
+    """Earth, airframe and motion, read on a rig's clock."""
+
+    clock: VirtualClock
+    earth: Earth = field(default_factory=Earth)
+    airframe: Airframe = field(default_factory=Airframe)
+    motion: Motion = field(default_factory=lambda: Hold((1.0, 0.0, 0.0, 0.0)))
+    temperature_c: float = 25.0
+
+    def __post_init__(self) -> None:
+        self._cache_t: float | None = None
+        self._cache: tuple = ()
+
+    # -- setting the motion ---------------------------------------------------------------------
+    def set_motion(self, motion: Motion) -> None:
+        self.motion = motion
+        self._cache_t = None
+
+    def hold(self, pitch: float = 0.0, roll: float = 0.0, yaw: float = 0.0) -> None:
+        """Hold the airframe still at (pitch, roll, yaw) degrees, the paper's Z-X-Y order."""
+        for name, v in (("pitch", pitch), ("roll", roll), ("yaw", yaw)):
+            if not isinstance(v, int | float) or not math.isfinite(v):
+                raise ConfigError(name, v, "a finite angle in degrees")
+        self.set_motion(Hold(rot.from_euler(math.radians(pitch), math.radians(roll),
+                                            math.radians(yaw))))
+
+    def spin(self, x: float = 0.0, y: float = 0.0, z: float = 0.0) -> None:
+        """From now on rotate at the body rate (x, y, z) deg/s, starting at today's attitude."""
+        for name, v in (("x", x), ("y", y), ("z", z)):
+            if not isinstance(v, int | float) or not math.isfinite(v):
+                raise ConfigError(name, v, "a finite rate in deg/s")
+        t = self.clock.now_ns / 1e9
+        self.set_motion(Spin(self.state(t).attitude,
+                             (math.radians(x), math.radians(y), math.radians(z)), t))
+
+    # -- reading the world ----------------------------------------------------------------------
+    def state(self, t_s: float) -> MotionState:
+        return self.motion.state(t_s)
+
+    def _body(self, t_ns: int) -> tuple:
+        """(specific force, body rate, field) in body axes at ``t_ns``, cached per time."""
+        t = t_ns / 1e9
+        if t == self._cache_t:
+            return self._cache
+        s = self.motion.state(t)
+        c = rot.to_matrix(s.attitude)
+        g = self.earth.gravity_mps2
+        a = s.linear_accel
+        force = rot.transpose_apply(c, (a[0], a[1], a[2] + g))
+        b = rot.transpose_apply(c, self.earth.field_enu)
+        iron = self.airframe
+        b = rot.apply(iron.soft_iron, b)
+        h = iron.hard_iron_gauss
+        b = (b[0] + h[0], b[1] + h[1], b[2] + h[2])
+        self._cache_t = t
+        self._cache = (force, s.body_rate, b)
+        return self._cache
+
+    def specific_force(self, t_ns: int) -> Vector:
+        """Specific force in body axes, m/s^2 (flat and still: (0, 0, +g))."""
+        return self._body(t_ns)[0]
+
+    def angular_rate(self, t_ns: int) -> Vector:
+        """Body angular rate, rad/s."""
+        return self._body(t_ns)[1]
+
+    def magnetic_field(self, t_ns: int) -> Vector:
+        """Magnetic field in body axes, gauss (Earth field through the airframe's iron)."""
+        return self._body(t_ns)[2]
+
+    def euler_deg(self, t_ns: int) -> tuple[float, float, float]:
+        """True (pitch, roll, yaw) in degrees at ``t_ns``."""
+        return tuple(math.degrees(a) for a in rot.to_euler(self.state(t_ns / 1e9).attitude))
+
+    def source(self, quantity: str, mount: Mount | None = None) -> Callable[[int], Vector]:
+        """A chip's input: ``quantity`` at time t_ns in the chip's axes for ``mount``."""
+        check_choice("quantity", quantity, QUANTITIES)
+        index = QUANTITIES.index(quantity)
+        body = self._body
+        if mount is None or mount == Mount():
+            return lambda t_ns: body(t_ns)[index]
+        m = mount.chip_from_body
+        return lambda t_ns: rot.apply(m, body(t_ns)[index])
