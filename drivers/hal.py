@@ -1,0 +1,70 @@
+"""The firmware's hardware abstraction: the only way drivers reach hardware.
+
+Each protocol is as small as the firmware needs. The emulator's buses, pins and boards satisfy
+them structurally (nothing here imports the emulator); :mod:`drivers.linux` satisfies them on a
+Raspberry Pi over ``smbus2`` and ``spidev``. A NACK on IIC raises :class:`OSError` with errno
+EREMOTEIO (121) on both, as Linux's i2c-dev does.
+"""
+
+from __future__ import annotations
+
+import errno
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+EREMOTEIO = errno.EREMOTEIO
+
+
+@runtime_checkable
+class I2CMaster(Protocol):
+    """An IIC master: combined write-then-read with a repeated START, plain write, plain read."""
+
+    def write(self, address: int, data: bytes) -> None: ...
+
+    def read(self, address: int, length: int) -> bytes: ...
+
+    def write_read(self, address: int, data: bytes, length: int) -> bytes: ...
+
+
+@runtime_checkable
+class SPIDevice(Protocol):
+    """One SPI chip select: ``transfer`` holds CS low for the whole exchange."""
+
+    def transfer(self, data: bytes) -> bytes: ...
+
+
+@runtime_checkable
+class GPIOLine(Protocol):
+    """A GPIO line; ``value`` reads the level and, for an output, sets it."""
+
+    value: int
+
+
+@runtime_checkable
+class Delay(Protocol):
+    """Busy-wait delays, as the firmware's ``delay_us``."""
+
+    def delay_us(self, us: float) -> None: ...
+
+
+@runtime_checkable
+class Clock(Protocol):
+    """A monotonic time source in nanoseconds (SysTick-like)."""
+
+    def monotonic_ns(self) -> int: ...
+
+
+def is_nack(error: OSError) -> bool:
+    """True for the error an IIC NACK raises (errno EREMOTEIO, or EIO on some adapters)."""
+    return error.errno in (EREMOTEIO, errno.EIO)
+
+
+@dataclass
+class Platform:
+    """What a firmware image is given: buses, lines, a delay and a clock."""
+
+    i2c: dict[int, I2CMaster] = field(default_factory=dict)
+    spi: dict[tuple[int, int], SPIDevice] = field(default_factory=dict)
+    pins: dict[str, GPIOLine] = field(default_factory=dict)
+    delay: Delay | None = None
+    clock: Clock | None = None
