@@ -184,11 +184,16 @@ class I2CBus:
     def transfer(self, messages: Sequence[tuple[int, bytes | int]]) -> list[bytes]:
         """Run one combined transaction: ``(address, bytes)`` writes, ``(address, n)`` reads.
 
-        Returns the data of each read message. A NACK ends the transaction with STOP (its time
-        is spent) and raises :class:`NackError`.
+        Messages are joined by repeated STARTs and the transaction ends with one STOP. Returns
+        the data of each read message. A NACK ends the transaction with STOP (its time is spent)
+        and raises :class:`NackError`.
         """
         if not messages:
             raise ConfigError("messages", messages, "at least one (address, bytes|length) message")
+        for address, payload in messages:
+            check_address(address)
+            if isinstance(payload, int) and payload < 0:
+                raise ConfigError("length", payload, "a read length >= 0")
         t = self.timing
         start_ns = self.clock.now_ns
         logged: list[I2CMessage] | None = [] if self.log is not None else None
@@ -197,15 +202,12 @@ class I2CBus:
         nack: NackError | None = None
         active: I2CTarget | None = None
         for index, (address, payload) in enumerate(messages):
-            check_address(address)
             is_read = isinstance(payload, int)
-            if is_read and payload < 0:
-                raise ConfigError("length", payload, "a read length >= 0")
-            if active is not None:
+            device = self.devices.get(address)
+            if active is not None and active is not device:
                 active.i2c_stop()
             self._spend((t.start_ps if index == 0 else t.restart_ps) + t.write_byte_ps)
             written += 1
-            device = self.devices.get(address)
             active = device
             if device is None or not device.i2c_start(is_read):
                 active = None
@@ -251,8 +253,43 @@ class I2CBus:
         return self.transfer(((address, length),))[0]
 
     def write_read(self, address: int, data: bytes, length: int) -> bytes:
-        """START, address+W, ``data``, repeated START, address+R, ``length`` bytes, STOP."""
-        return self.transfer(((address, data), (address, length)))[0]
+        """START, address+W, ``data``, repeated START, address+R, ``length`` bytes, STOP.
+
+        The firmware's register read, so it has a fast path with the same semantics and timing
+        as :meth:`transfer` (which handles logging and every unusual case).
+        """
+        device = self.devices.get(address)
+        if device is None or self.log is not None or not data or length <= 0:
+            return self.transfer(((address, data), (address, length)))[0]
+        t = self.timing
+        clock = self.clock
+        if not device.i2c_start(False):
+            return self.transfer(((address, data), (address, length)))[0]
+        n = len(data)
+        ns, carry = divmod(self._carry_ps + t.start_ps + (n + 1) * t.write_byte_ps, 1000)
+        clock.advance(ns)
+        acked = device.i2c_write(data)
+        if acked < n:
+            ns, self._carry_ps = divmod(carry - (n - acked - 1) * t.write_byte_ps + t.stop_ps,
+                                        1000)
+            device.i2c_stop()
+            clock.advance(ns)
+            self.transactions += 1
+            raise NackError(address, f"data byte {acked}")
+        ns, carry = divmod(carry + t.restart_ps + t.write_byte_ps, 1000)
+        clock.advance(ns)
+        if not device.i2c_start(True):
+            device.i2c_stop()
+            ns, self._carry_ps = divmod(carry + t.stop_ps, 1000)
+            clock.advance(ns)
+            self.transactions += 1
+            raise NackError(address, "address")
+        result = bytes(device.i2c_read(length))
+        device.i2c_stop()
+        ns, self._carry_ps = divmod(carry + length * t.read_byte_ps + t.stop_ps, 1000)
+        clock.advance(ns)
+        self.transactions += 1
+        return result
 
     def quick(self, address: int, read: bool = False) -> bool:
         """Zero-length transfer (SMBus quick command, used to probe): True if ACKed."""
