@@ -11,10 +11,10 @@ one (sample k of a run falls at ``origin + k / ODR``). Each sample runs the sign
     out  = (l1, h, l2, l2)[Out_Sel],  int1 = (...)[INT1_Sel]  (section 5.10)
     raw  = clamp_int16(round(out / sensitivity))              (section 5.4, 3.9)
 
-The filters are first order (y += a (x - y), a = 1 - exp(-2 pi fc / ODR)); white noise of
-density 0.03 dps/sqrt(Hz) enters ahead of them, so the output noise follows the selected
-bandwidth. When a long gap passes unobserved (no INT1 events enabled, FIFO full or streaming),
-only the samples that can still be seen are computed: the FIFO's head, and a tail long enough
+The filters are first order (y += a (x - y)), each with its -3 dB point exactly at the table's
+cut-off; white noise of density 0.03 dps/sqrt(Hz) enters ahead of them, so the output noise
+follows the selected bandwidth. When a long gap passes unobserved (no INT1 events enabled), only
+the samples that can still be seen are computed: what the FIFO stores, and a tail long enough
 for every filter in use to forget the skipped history (16 time constants).
 
 IIC: 0x68 / 0x69 by the SDO pin; sub-address bit 7 enables auto-increment (section 2.1). SPI:
@@ -96,9 +96,28 @@ PIN_NAMES = {"INT1": "INT1", "DRDY": "DRDY", "INT2": "DRDY"}
 INT2_POLARITY = ("fixed", "follows_h_lactive")
 
 
-def _alpha(cutoff_hz: float, rate_hz: float) -> float:
-    """First-order IIR coefficient of a low-pass with ``cutoff_hz`` sampled at ``rate_hz``."""
-    return 1.0 - math.exp(-2.0 * math.pi * cutoff_hz / rate_hz)
+def _pole_terms(cutoff_hz: float, rate_hz: float) -> tuple[float, float]:
+    """d = 1 - cos(w) and sqrt(d (2 + d)) at w = 2 pi fc / fs (computed without cancellation)."""
+    d = 2.0 * math.sin(math.pi * cutoff_hz / rate_hz) ** 2
+    return d, math.sqrt(d * (2.0 + d))
+
+
+def lowpass_alpha(cutoff_hz: float, rate_hz: float) -> float:
+    """y += a (x - y) with its -3 dB point exactly at ``cutoff_hz``.
+
+    |H|^2 = a^2 / (1 - 2 p cos w + p^2) = 1/2 with p = 1 - a gives p = 1 + d - sqrt(d (2 + d)).
+    """
+    d, r = _pole_terms(cutoff_hz, rate_hz)
+    return r - d
+
+
+def highpass_alpha(cutoff_hz: float, rate_hz: float) -> float:
+    """s += a (x - s), y = x - s with its -3 dB point exactly at ``cutoff_hz``.
+
+    H = p (1 - z^-1) / (1 - p z^-1); |H|^2 = 1/2 gives p = 1 / (1 - d + sqrt(d (2 + d))).
+    """
+    d, r = _pole_terms(cutoff_hz, rate_hz)
+    return 1.0 - 1.0 / (1.0 - d + r)
 
 
 def _axis_code(out_sel: int) -> int:
@@ -228,9 +247,9 @@ class L3G4200D(SensorChip):
         self._hpm = hpm
         self._lpf2_cutoff = LPF2_CUTOFF_HZ[dr][bw]
         self._hpf_cutoff = HPF_CUTOFF_HZ[min(c2 & 0x0F, 9)][dr]
-        self._a1 = _alpha(self._lpf1_cutoff[dr], odr)
-        self._ah = _alpha(self._hpf_cutoff, odr)
-        self._a2 = _alpha(self._lpf2_cutoff, odr)
+        self._a1 = lowpass_alpha(self._lpf1_cutoff[dr], odr)
+        self._ah = highpass_alpha(self._hpf_cutoff, odr)
+        self._a2 = lowpass_alpha(self._lpf2_cutoff, odr)
         self._hpen = bool(c5 & HPEN)
         self._out_sel = _axis_code(c5 & 3)
         self._int_sel = _axis_code((c5 >> 2) & 3)
