@@ -675,17 +675,7 @@ class L3G4200D(SensorChip):
         self._da |= axes
         self._zyxda = True
         self._int1_hold = False
-        reset_hpf = False
         fifo = self._fifo
-        int1 = self._int1
-        if int1.enabled:
-            ivx, ivy, ivz = round(ix * inv), round(iy * inv), round(iz * inv)
-            if int1.update(ivx, ivy, ivz):
-                was_active = fifo.active
-                fifo.trigger()
-                if was_active != fifo.active:
-                    self._refresh_out()
-                reset_hpf = self._hpm == HPM_AUTORESET
         if fifo.behaviour == FM_BYPASS:
             out, lock = self._out, self._lock
             if lock[0] < 0:
@@ -695,10 +685,20 @@ class L3G4200D(SensorChip):
             if lock[2] < 0:
                 out[2] = new[2]
         else:
-            was_empty = not fifo.entries
-            if fifo.push((new[0], new[1], new[2])) and was_empty:
-                self._refresh_out()
-        return reset_hpf
+            head = fifo.entries[0] if fifo.entries else None
+            if fifo.push((new[0], new[1], new[2])) and fifo.entries[0] is not head:
+                self._refresh_out()  # first entry of an empty FIFO, or stream dropped the oldest
+        int1 = self._int1
+        if not int1.enabled:
+            return False
+        # the event generator sees the same sample; a FIFO mode switch applies from the next one
+        if not int1.update(round(ix * inv), round(iy * inv), round(iz * inv)):
+            return False
+        was_active = fifo.active
+        fifo.trigger()
+        if was_active != fifo.active:
+            self._refresh_out()
+        return self._hpm == HPM_AUTORESET
 
     # -- pins -------------------------------------------------------------------------------------
     def connect_pin(self, name: str, pin: Pin) -> None:

@@ -3,7 +3,8 @@
 The FIFO stores what Out_Sel selects (section 6.1). Its behaviour per mode:
 
 * bypass: unused and kept empty; the OUT registers show the newest sample;
-* FIFO: fills, stops collecting when full (OVRN = 1) until bypass is written again;
+* FIFO: fills, stops collecting when full (OVRN = 1) until bypass is written again (reading
+  entries does not restart it);
 * stream: fills, then discards the oldest entry for each new sample;
 * stream-to-FIFO: stream until an INT1 event, then FIFO;
 * bypass-to-stream: bypass until an INT1 event, then stream.
@@ -33,13 +34,14 @@ WATERMARK_RULES = ("greater", "at_least")
 class GyroFifo:
     """FIFO contents and mode; ``behaviour`` is what the FIFO does now (after any trigger)."""
 
-    __slots__ = ("at_least", "behaviour", "entries", "mode", "triggered", "watermark")
+    __slots__ = ("at_least", "behaviour", "entries", "mode", "stopped", "triggered", "watermark")
 
     def __init__(self, watermark_rule: str = "greater") -> None:
         self.entries: deque[Triple] = deque()
         self.mode = FM_BYPASS
         self.behaviour = FM_BYPASS
         self.triggered = False
+        self.stopped = False
         self.watermark = 0
         self.at_least = watermark_rule == "at_least"
 
@@ -52,6 +54,7 @@ class GyroFifo:
         self.behaviour = self._behaviour()
         if self.behaviour == FM_BYPASS:
             self.entries.clear()  # section 6.1: bypass keeps the FIFO empty (the restart path)
+            self.stopped = False
 
     def _behaviour(self) -> int:
         mode = self.mode
@@ -82,9 +85,14 @@ class GyroFifo:
         entries = self.entries
         if behaviour == FM_BYPASS:
             return False
-        if len(entries) >= FIFO_DEPTH:
-            if behaviour != FM_STREAM:
+        if behaviour == FM_FIFO:
+            if self.stopped or len(entries) >= FIFO_DEPTH:
+                self.stopped = True
                 return False
+            entries.append(triple)
+            self.stopped = len(entries) >= FIFO_DEPTH
+            return True
+        if len(entries) >= FIFO_DEPTH:
             entries.popleft()
         entries.append(triple)
         return True
@@ -99,7 +107,7 @@ class GyroFifo:
     @property
     def free(self) -> int:
         """Samples the FIFO will still store before it stops (FIFO behaviour) or wraps."""
-        return FIFO_DEPTH - len(self.entries)
+        return 0 if self.stopped else FIFO_DEPTH - len(self.entries)
 
     def source_byte(self) -> int:
         """FIFO_SRC_REG: WTM, OVRN, EMPTY, FSS4:0 (0x20 in bypass, section 3 row 0x2F)."""
