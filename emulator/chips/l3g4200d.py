@@ -208,6 +208,17 @@ class L3G4200D(SensorChip):
         self._use_h = self._use_2 = False
         self._configure()
 
+    # -- inputs ---------------------------------------------------------------------------------
+    @property
+    def temperature_c(self) -> float:
+        """Die temperature, degC; a change applies from now on (the chip catches up first)."""
+        return self._temperature_c
+
+    @temperature_c.setter
+    def temperature_c(self, value: float) -> None:
+        self.sync()
+        self._temperature_c = float(value)
+
     # -- identity ---------------------------------------------------------------------------------
     @classmethod
     def i2c_addresses(cls) -> tuple[int, int]:
