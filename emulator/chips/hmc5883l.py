@@ -104,6 +104,8 @@ class HMC5883L(SensorChip):
         self._read_set = 0
         self._mr_lock = False
         self._rdy = False
+        self._in_block = False
+        self._released_in_block = False
         # measurement schedule: next window start (continuous index k or one single shot)
         self._continuous = False
         self._anchor_ns = NEVER
@@ -179,6 +181,11 @@ class HMC5883L(SensorChip):
         self.sync()
         self._arm_pin()
 
+    def sync(self) -> None:
+        super().sync()
+        if self._drdy is not None:
+            self._arm_pin()
+
     # -- IIC ------------------------------------------------------------------------------------
     def i2c_acknowledges(self) -> bool:
         if self.clock.now_ns < self._i2c_ready_ns:
@@ -208,11 +215,13 @@ class HMC5883L(SensorChip):
         out = bytearray(length)
         read = self.regs.read
         invalid = []
+        self._in_block = True
         for i in range(length):
             if addr > ds.IRC:
                 invalid.append(addr)
             out[i] = read(addr)
             addr = self.next_address(addr, increment)
+        self._in_block = self._released_in_block = False
         if invalid:
             self.report(f"read of invalid address(es) {_hex_list(invalid)} returns 0x00 (§2)")
         return bytes(out), addr
@@ -227,18 +236,22 @@ class HMC5883L(SensorChip):
                                 f"undefined bits 0x{undefined:02X} ignored (§2)")
             self.regs.write(addr, value)
             addr = self.next_address(addr, increment)
-        self._arm_pin()
         return len(data), addr
 
     # -- register side effects ------------------------------------------------------------------
     def _read_data_byte(self, index: int) -> int:
-        """A data byte read: mark it; the sixth distinct byte releases LOCK and clears RDY."""
-        read_set = self._read_set | (1 << index)
-        if read_set == _ALL_DATA:
-            read_set = 0
-            self._mr_lock = False
-            self._rdy = False
-        self._read_set = read_set
+        """A data byte read: mark it; the sixth distinct byte releases LOCK and clears RDY.
+
+        Bytes read later in the same transaction as the completing byte do not start a new
+        set: a burst that covers all six bytes always leaves the data released."""
+        if not self._released_in_block:
+            read_set = self._read_set | (1 << index)
+            if read_set == _ALL_DATA:
+                read_set = 0
+                self._mr_lock = False
+                self._rdy = False
+                self._released_in_block = self._in_block
+            self._read_set = read_set
         return self.regs.values[ds.DATA_FIRST + index]
 
     on_read_dxra = partialmethod(_read_data_byte, 0)
@@ -264,6 +277,7 @@ class HMC5883L(SensorChip):
             self.report("CRA MS = 11 is reserved on the HMC5883L: measuring as normal (§2.1)")
         if self._continuous:
             self._start_continuous(self.clock.now_ns)
+        self._arm_pin()
 
     def on_write_mr(self, old: int, new: int) -> None:
         self._release_lock()
@@ -275,6 +289,7 @@ class HMC5883L(SensorChip):
             self._start_single(self.clock.now_ns)
         else:
             self._stop()
+        self._arm_pin()
 
     def _release_lock(self) -> None:
         self._read_set = 0
