@@ -147,6 +147,18 @@ class SPIBus:
         finally:
             self.deselect()
 
+    def exchange_unselected(self, data: bytes) -> bytes:
+        """Clock ``data`` out without touching chip select (spidev's ``no_cs``).
+
+        Inside a frame someone else opened, the selected device answers; otherwise no device
+        drives MISO and the master reads the idle-high line.
+        """
+        if self._selected is not None:
+            return self.exchange(data)
+        ns, self._carry_ps = divmod(self._carry_ps + len(data) * self._byte_ps, 1000)
+        self.clock.advance(ns)
+        return b"\xff" * len(data)
+
     def device(self, cs: int) -> SPIDeviceHandle:
         """A handle that satisfies the firmware HAL's SPI device protocol for ``cs``."""
         if cs not in self._slots:
