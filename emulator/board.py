@@ -99,6 +99,18 @@ class Board:
     def pins(self) -> dict[str, Pin]:
         return dict(self._pins)
 
+    @property
+    def i2c_buses(self) -> dict[int, I2CBus]:
+        return dict(self._i2c)
+
+    @property
+    def spi_buses(self) -> dict[int, SPIBus]:
+        return dict(self._spi)
+
+    @property
+    def uarts(self) -> dict[int, UART]:
+        return dict(self._uarts)
+
     def delay_us(self, us: float) -> None:
         """Busy-wait ``us`` microseconds of virtual time (HAL ``Delay``)."""
         if not isinstance(us, int | float) or not us >= 0:

@@ -87,7 +87,7 @@ class VirtualClock:
     # -- passing time ---------------------------------------------------------------------------
     def advance(self, ns: int) -> None:
         """Let ``ns`` nanoseconds pass, firing every event that falls due on the way."""
-        if ns < 0 or not isinstance(ns, int):
+        if type(ns) is not int or ns < 0:
             raise ConfigError("ns", ns, "an integer number of nanoseconds >= 0")
         target = self.now_ns + ns
         queue = self._queue

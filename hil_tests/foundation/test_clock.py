@@ -1,0 +1,119 @@
+"""Virtual clock: integer time, ordered events, cancel, real-time mode, the time stand-in."""
+
+import time as real_time
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from emulator.clock import VirtualClock
+from emulator.errors import ConfigError
+
+
+def test_advance_fires_due_events_in_time_order_at_their_time():
+    clock = VirtualClock()
+    fired = []
+    clock.schedule_at(300, lambda: fired.append(("c", clock.now_ns)))
+    clock.schedule_at(100, lambda: fired.append(("a", clock.now_ns)))
+    clock.schedule_after(200, lambda: fired.append(("b", clock.now_ns)))
+    clock.advance(250)
+    assert fired == [("a", 100), ("b", 200)]
+    assert clock.now_ns == 250
+    clock.advance(50)
+    assert fired[-1] == ("c", 300)
+
+
+def test_ties_fire_in_scheduling_order_and_cancel_removes():
+    clock = VirtualClock()
+    fired = []
+    first = clock.schedule_at(10, fired.append, 1)
+    clock.schedule_at(10, fired.append, 2)
+    clock.schedule_at(10, fired.append, 3)
+    first.cancel()
+    assert clock.pending == 2
+    clock.advance(10)
+    assert fired == [2, 3]
+    assert clock.next_event_ns() is None
+
+
+def test_event_scheduled_by_an_event_fires_in_the_same_advance():
+    clock = VirtualClock()
+    fired = []
+    clock.schedule_at(5, lambda: clock.schedule_after(5, lambda: fired.append(clock.now_ns)))
+    clock.advance(20)
+    assert fired == [10]
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, "10"])
+def test_bad_advance_names_the_argument(bad):
+    with pytest.raises(ConfigError, match="ns="):
+        VirtualClock().advance(bad)
+
+
+def test_scheduling_in_the_past_is_refused():
+    clock = VirtualClock()
+    clock.advance(100)
+    with pytest.raises(ConfigError, match="time_ns=50"):
+        clock.schedule_at(50, lambda: None)
+
+
+@given(st.lists(st.tuples(st.integers(0, 10_000), st.booleans()), max_size=40),
+       st.lists(st.integers(0, 3_000), min_size=1, max_size=20))
+def test_events_fire_once_in_order_and_time_is_monotonic(events, steps):
+    clock = VirtualClock()
+    fired = []
+    handles = []
+    for index, (t, cancel) in enumerate(events):
+        handles.append((clock.schedule_at(t, lambda i=index: fired.append((clock.now_ns, i))),
+                        cancel))
+    for handle, cancel in handles:
+        if cancel:
+            handle.cancel()
+    last = 0
+    for step in steps:
+        clock.advance(step)
+        assert clock.now_ns >= last
+        last = clock.now_ns
+    expected = sorted((t, i) for i, (t, cancel) in enumerate(events)
+                      if not cancel and t <= clock.now_ns)
+    assert fired == expected
+
+
+def test_time_module_is_bound_to_the_clock():
+    clock = VirtualClock()
+    vt = clock.time_module(epoch_s=1000.0)
+    vt.sleep(0.25)
+    assert clock.now_ns == 250_000_000
+    assert vt.monotonic() == 0.25
+    assert vt.monotonic_ns() == vt.perf_counter_ns() == 250_000_000
+    assert vt.perf_counter() == 0.25
+    assert vt.time() == 1000.25
+    assert vt.strftime is real_time.strftime
+    with pytest.raises(ValueError):
+        vt.sleep(-1)
+
+
+def test_third_party_module_pointed_at_the_clock():
+    import types
+    module = types.ModuleType("third_party")
+    exec("import time\ndef wait_and_stamp():\n    time.sleep(0.5)\n    return time.monotonic()",
+         module.__dict__)
+    clock = VirtualClock()
+    module.time = clock.time_module()
+    assert module.wait_and_stamp() == 0.5
+    assert clock.now_ns == 500_000_000
+
+
+def test_realtime_mode_follows_the_wall_clock():
+    clock = VirtualClock(realtime=True)
+    start = real_time.monotonic()
+    clock.advance(30_000_000)
+    elapsed = real_time.monotonic() - start
+    assert elapsed >= 0.029
+    assert clock.lag_ns() < 50_000_000
+
+
+def test_realtime_lag_is_reported_when_the_host_falls_behind():
+    clock = VirtualClock(realtime=True)
+    real_time.sleep(0.02)
+    assert clock.lag_ns() >= 19_000_000
