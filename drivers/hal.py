@@ -9,10 +9,12 @@ EREMOTEIO (121) on both, as Linux's i2c-dev does.
 from __future__ import annotations
 
 import errno
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 EREMOTEIO = errno.EREMOTEIO
+T = TypeVar("T")
 
 
 @runtime_checkable
@@ -54,6 +56,21 @@ class Clock(Protocol):
     def monotonic_ns(self) -> int: ...
 
 
+@runtime_checkable
+class Compute(Protocol):
+    """Runs a named firmware routine. An emulated MCU also spends the routine's modelled
+    compute time on the clock; real hardware simply runs it."""
+
+    def run(self, routine: str, fn: Callable[..., T], *args: Any) -> T: ...
+
+
+class DirectCompute:
+    """``Compute`` on real hardware: run the routine, nothing else."""
+
+    def run(self, routine: str, fn: Callable[..., T], *args: Any) -> T:
+        return fn(*args)
+
+
 def is_nack(error: OSError) -> bool:
     """True for the error an IIC NACK raises (errno EREMOTEIO, or EIO on some adapters)."""
     return error.errno in (EREMOTEIO, errno.EIO)
@@ -68,3 +85,4 @@ class Platform:
     pins: dict[str, GPIOLine] = field(default_factory=dict)
     delay: Delay | None = None
     clock: Clock | None = None
+    compute: Compute = field(default_factory=DirectCompute)
