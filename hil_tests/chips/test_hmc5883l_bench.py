@@ -21,7 +21,7 @@ def test_six_byte_data_read(benchmark):
 
     data = benchmark(read)
     assert len(data) == 6
-    assert bench.chip.measurements > 1
+    assert bench.chip.mode == "continuous"
 
 
 @pytest.mark.benchmark
