@@ -82,15 +82,19 @@ class HMC5883L(SensorChip):
               or power_on_ns > clock.now_ns):
             raise ConfigError("power_on_ns", power_on_ns,
                               f"an integer time in ns not later than now ({clock.now_ns})")
-        if errors is not None and not isinstance(errors, HMC5883LErrors):
-            raise ConfigError("errors", errors, "an HMC5883LErrors or None")
+        if errors is not None and (ideal or not isinstance(errors, HMC5883LErrors)):
+            raise ConfigError("errors", errors,
+                              "an HMC5883LErrors, or None (always None with ideal=True)")
         rng = rng if rng is not None else np.random.default_rng(0)
+        # separate streams: the part's errors, and the per-measurement noise
         error_rng, noise_rng = rng.spawn(2)
         super().__init__(clock, rng=noise_rng, name=name, misuse=misuse)
-        drawn = HMC5883LErrors.draw(error_rng)
         self.ideal = bool(ideal)
-        self.errors: HMC5883LErrors = (HMC5883LErrors.ideal() if ideal
-                                       else errors if errors is not None else drawn)
+        if ideal:
+            errors = HMC5883LErrors.ideal()
+        elif errors is None:
+            errors = HMC5883LErrors.draw(error_rng)
+        self.errors: HMC5883LErrors = errors
         self.pointer_rule = pointer_rule
         self.continuous_start = continuous_start
         self.mr_after_single = mr_after_single
@@ -119,10 +123,10 @@ class HMC5883L(SensorChip):
         self._gain_code = self.regs.values[ds.CRB] >> 5
         self.measurements = 0
         self.dropped = 0
-        # power-on: MR = single, one measurement once the analog side is ready (§3.4)
+        # power-on: MR = single, one measurement once the analog side is ready (§3.4); a
+        # part powered earlier catches up on its first access, with its input connected by then
         self._synced_ns = power_on_ns
         self._start_single(power_on_ns)
-        self.sync()
 
     # -- identity -------------------------------------------------------------------------------
     @classmethod
