@@ -366,9 +366,13 @@ class HMC5883LDriver:
             self.wait_drdy()
         return self.read_sample()
 
-    def read_fresh(self) -> MagSample:
-        """Continuous mode: wait for the next result and read it."""
-        self.wait_ready()
+    def read_fresh(self, wait: str = "status") -> MagSample:
+        """Continuous mode: wait for the next result ('status': RDY, 'drdy': the line), read it."""
+        _choice("wait", wait, ("status", "drdy"))
+        if wait == "status":
+            self.wait_ready()
+        else:
+            self.wait_drdy()
         return self.read_sample()
 
     # -- self-test (§4) -------------------------------------------------------------------------
