@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from emulator.chips.hmc5883l import HMC5883L
 from emulator.chips.hmc5883l_map import HMC5883L_MAP
+from emulator.chips.hmc5883l_physics import HMC5883LErrors
 from emulator.clock import VirtualClock
-from emulator.errors import ConfigError, NackError
+from emulator.errors import ConfigError, HardwareMisuseWarning, MisuseLog, NackError
 from emulator.regmap import Access
 
 from .test_hmc5883l_helpers import ADDR, US, Bench
@@ -129,3 +134,47 @@ def test_connect_pin_rejects_unknown_names():
     bench = Bench()
     with pytest.raises(ConfigError, match="name='INT1'"):
         bench.chip.connect_pin("INT1", object())
+
+
+def test_explicit_errors_and_ideal_exclude_each_other():
+    with pytest.raises(ConfigError, match="errors="):
+        HMC5883L(VirtualClock(), ideal=True, errors=HMC5883LErrors())
+
+
+def test_misuse_can_be_raised_as_warnings():
+    # Hardware misuse behaves as the part would and is reported (BRIEF: nothing is lost).
+    bench = Bench()
+    bench.misuse.warn = True
+    with pytest.warns(HardwareMisuseWarning, match="read-only IRA"):
+        bench.write(0x0A, 0x00)
+    assert bench.read(0x0A, 3) == b"H43"
+    with pytest.warns(HardwareMisuseWarning, match="undefined bits 0x80"):
+        bench.write(0x00, 0x90)
+    assert bench.read1(0x00) == 0x10
+
+
+def test_misuse_log_shared_with_the_rig():
+    log = MisuseLog()
+    chip = HMC5883L(VirtualClock(), misuse=log, name="mag")
+    chip.clock.advance(1_000_000)
+    chip.write_register(0x03, 0x12)
+    assert log.messages() == ["mag: write 0x12 to read-only DXRA ignored"]
+
+
+@given(writes=st.lists(st.tuples(st.integers(0, 255), st.binary(min_size=1, max_size=6)),
+                       max_size=12))
+def test_arbitrary_writes_keep_the_read_only_and_undefined_bits(writes):
+    bench = Bench()
+    for addr, data in writes:
+        bench.write(addr, *data)
+    assert bench.read(0x0A, 3) == b"H43"
+    cra, crb, mr = bench.read(0x00, 3)
+    assert cra & 0x80 == 0 and crb & 0x1F == 0 and mr & 0x7C == 0
+    assert bench.sr() & 0xFC == 0
+    for addr in (0x0D, 0x31, 0xFF):
+        assert bench.read1(addr) == 0x00
+
+
+def test_docs_table_is_the_generated_one():
+    doc = Path(__file__).resolve().parents[2] / "docs" / "chips" / "hmc5883l.md"
+    assert HMC5883L_MAP.markdown_table() in doc.read_text(encoding="utf-8")

@@ -47,6 +47,13 @@ def test_power_on_single_measurement_at_56_ms():
     assert y > 300 and z < -200  # the Earth field, level and facing north (§7.1)
 
 
+def test_a_part_powered_long_ago_has_its_power_on_result():
+    bench = Bench(settle=False, power_on_ns=-10**9)
+    assert bench.read(0x0A, 3) == b"H43"  # no 200 us wait
+    assert rdy(bench) == 1 and mr(bench) == 0x03
+    assert bench.data()[1] > 300  # measured with the world's field connected
+
+
 def test_single_measurement_takes_6_ms_then_idles():
     bench = Bench()
     bench.until(T0)

@@ -185,6 +185,21 @@ def test_continuous_reading_at_the_rate():
     assert np.mean(ys) == pytest.approx(H, rel=0.06)
 
 
+def test_continuous_reading_paced_by_drdy():
+    bench = Bench(seed=5)
+    bench.connect_drdy()
+    driver = ready(bench)
+    driver.configure(rate_hz=30.0, mode="continuous")
+    first = driver.read_fresh(wait="drdy")
+    start = bench.clock.now_ns
+    for _ in range(30):
+        sample = driver.read_fresh(wait="drdy")
+    assert (bench.clock.now_ns - start) / 1e9 == pytest.approx(1.0, abs=0.002)
+    assert sample.gauss[1] == pytest.approx(first.gauss[1], abs=0.01)
+    with pytest.raises(ConfigurationError, match="wait='time'"):
+        driver.read_fresh(wait="time")
+
+
 # -- gain latency (§2.2) ---------------------------------------------------------------------------
 def test_gain_change_in_continuous_mode_discards_the_old_gain_result():
     bench = Bench(ideal=True, world_input=False)
