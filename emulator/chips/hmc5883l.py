@@ -85,6 +85,8 @@ class HMC5883L(SensorChip):
         if errors is not None and (ideal or not isinstance(errors, HMC5883LErrors)):
             raise ConfigError("errors", errors,
                               "an HMC5883LErrors, or None (always None with ideal=True)")
+        if rng is not None and not isinstance(rng, np.random.Generator):
+            raise ConfigError("rng", rng, "a numpy.random.Generator or None")
         rng = rng if rng is not None else np.random.default_rng(0)
         # separate streams: the part's errors, and the per-measurement noise
         error_rng, noise_rng = rng.spawn(2)
@@ -182,10 +184,10 @@ class HMC5883L(SensorChip):
 
     def _pin_due(self) -> None:
         self._pin_event = None
-        self.sync()
-        self._arm_pin()
+        self.sync()  # drives the edge and arms the next one
 
     def sync(self) -> None:
+        """Bring the state up to now; keep the DRDY edge event armed if someone listens."""
         super().sync()
         if self._drdy is not None:
             self._arm_pin()

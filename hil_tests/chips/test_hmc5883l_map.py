@@ -123,7 +123,7 @@ def test_markdown_table_lists_every_register():
 
 @pytest.mark.parametrize(("option", "value"), [
     ("pointer_rule", "rev-e"), ("continuous_start", "6ms"), ("mr_after_single", 0x01),
-    ("power_on_ns", 5), ("power_on_ns", 1.5), ("errors", "none")])
+    ("power_on_ns", 5), ("power_on_ns", 1.5), ("errors", "none"), ("rng", 42)])
 def test_bad_options_name_the_argument(option, value):
     with pytest.raises(ConfigError) as caught:
         HMC5883L(VirtualClock(), **{option: value})
