@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from .test_hmc5883l_helpers import Bench
+from .test_hmc5883l_rig import Bench
 
 
 @pytest.mark.benchmark

@@ -7,7 +7,7 @@ import pytest
 from emulator.chips.hmc5883l_map import GAINS_LSB_PER_GAUSS
 
 from .channel_check import check_channels
-from .test_hmc5883l_helpers import Bench
+from .test_hmc5883l_rig import Bench
 
 
 @pytest.mark.parametrize("gain", GAINS_LSB_PER_GAUSS)

@@ -15,7 +15,7 @@ from emulator.clock import VirtualClock
 from emulator.errors import ConfigError, HardwareMisuseWarning, MisuseLog, NackError
 from emulator.regmap import Access
 
-from .test_hmc5883l_helpers import ADDR, US, Bench
+from .test_hmc5883l_rig import ADDR, US, Bench
 
 # datasheets/hmc5883l.md §2 (and §1.1 for the IDs), with the [model] writable masks of §2:
 # addr: (name, access, reset, writable)

@@ -10,7 +10,7 @@ from emulator.chips.hmc5883l import PERIODS_NS
 from emulator.chips.hmc5883l_map import RATES_HZ
 from emulator.gpio import Pin
 
-from .test_hmc5883l_helpers import MS, US, Bench
+from .test_hmc5883l_rig import MS, US, Bench
 
 WINDOW = 250 * US  # RDY low / DRDY low before each result (§1.4)
 T0 = 100 * MS

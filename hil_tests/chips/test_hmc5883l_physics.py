@@ -26,7 +26,7 @@ from emulator.chips.hmc5883l_physics import (
 )
 from emulator.world import Airframe
 
-from .test_hmc5883l_helpers import Bench
+from .test_hmc5883l_rig import Bench
 
 EARTH_GAUSS, INCLINATION_DEG, DECLINATION_DEG = 0.46, 34.17, -(1 + 32 / 60)
 H = EARTH_GAUSS * math.cos(math.radians(INCLINATION_DEG))  # horizontal component

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from .test_hmc5883l_helpers import Bench, int16
+from .test_hmc5883l_rig import Bench, int16
 
 RULES = ("wrap", "linear")
 

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from emulator.chips.hmc5883l import PERIODS_NS
 
-from .test_hmc5883l_helpers import MS, US, Bench
+from .test_hmc5883l_rig import MS, US, Bench
 
 LOCK, RDY = 0x02, 0x01
 PERIOD = PERIODS_NS[6]  # 75 Hz

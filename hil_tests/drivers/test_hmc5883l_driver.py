@@ -30,7 +30,7 @@ from emulator.clock import VirtualClock
 from emulator.i2c import I2CBus
 from emulator.motion import tumble
 from emulator.world import Airframe, World
-from hil_tests.chips.test_hmc5883l_helpers import MS, Bench
+from hil_tests.chips.test_hmc5883l_rig import MS, Bench
 
 H = 0.46 * math.cos(math.radians(34.17))
 

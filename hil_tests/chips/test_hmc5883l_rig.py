@@ -106,7 +106,7 @@ class Bench:
         self.wait_ms(7)
         return self.data()
 
-    # -- helpers --------------------------------------------------------------------------------
+    # -- wiring and driver -------------------------------------------------------------------------
     def connect_drdy(self) -> Pin:
         self.drdy = Pin("DRDY", self.clock)
         self.chip.connect_pin("DRDY", self.drdy)
