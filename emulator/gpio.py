@@ -30,6 +30,7 @@ class Pin:
         self._level = 1 if level else 0
         self._callbacks: list[tuple[str, EdgeCallback]] = []
         self._refresh: Callable[[], None] | None = None
+        self._listen_hooks: list[Callable[[], None]] = []
         self.misuse = misuse or MisuseLog()
         self.edges = 0
 
@@ -74,7 +75,14 @@ class Pin:
         """Call ``callback(pin, level)`` on every ``edge`` ('rising', 'falling', 'both')."""
         check_choice("edge", edge, EDGES)
         self._callbacks.append((edge, callback))
+        for hook in tuple(self._listen_hooks):
+            hook()
         return callback
+
+    def add_listen_hook(self, hook: Callable[[], None]) -> None:
+        """Call ``hook()`` whenever an edge callback is added, so a lazy chip can bring itself
+        up to date and schedule its next edges from that moment on."""
+        self._listen_hooks.append(hook)
 
     def remove_callback(self, callback: EdgeCallback) -> None:
         self._callbacks = [(e, c) for e, c in self._callbacks if c is not callback]

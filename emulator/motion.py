@@ -182,7 +182,7 @@ def six_faces(hold_s: float = 2.0, move_s: float = 1.0) -> Waypoints:
     return Waypoints(SIX_FACES, hold_s, move_s)
 
 
-def tumble(duration_s: float = 60.0, rates_dps: Vector = (37.0, 23.0, 53.0)) -> EulerMotion:
+def tumble(duration_s: float = 40.0, rates_dps: Vector = (113.0, 71.0, 157.0)) -> EulerMotion:
     """A tumbling sequence for magnetometer min/max calibration: incommensurate Euler sweeps.
 
     Pitch swings over +-80 deg, roll and yaw turn through full circles, so every body axis

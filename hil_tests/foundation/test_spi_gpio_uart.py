@@ -93,6 +93,15 @@ def test_pin_edges_fire_callbacks_and_refresh_runs_before_reads():
     assert calls == [0]
 
 
+def test_listen_hooks_run_when_someone_starts_listening():
+    clock = VirtualClock()
+    pin = Pin("INT1", clock)
+    hooks = []
+    pin.add_listen_hook(lambda: hooks.append(pin.has_listeners))
+    pin.on_edge(lambda p, v: None)
+    assert hooks == [True]
+
+
 def test_writing_an_input_pin_is_ignored_and_reported():
     clock = VirtualClock()
     log = MisuseLog()
