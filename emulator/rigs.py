@@ -11,12 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .board import Board
+from .chips.base import I2CRegisterPort
+from .chips.hmc5883l import HMC5883L
 from .clock import VirtualClock
 from .errors import MisuseLog
 from .i2c import I2CTiming
-from .seeds import check_seed
+from .seeds import check_seed, component_rng
 from .uart import UART, UARTFormat
-from .world import Earth, World
+from .world import Earth, Mount, World
 
 UAV_PINS = {
     "NRF_CE": "out", "NRF_IRQ": "in",
@@ -50,9 +52,18 @@ def _board(name: str, clock: VirtualClock, misuse: MisuseLog, pins: dict[str, st
     return board
 
 
+SETTLED_NS = -10**9  # "powered on a second ago": every start-up time has passed
+
+
 def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
-              earth: Earth | None = None, warn_misuse: bool = False) -> Rig:
-    """The paper's bench, chips aligned with the body frame (X right, Y forward, Z up)."""
+              earth: Earth | None = None, mount: Mount | None = None, ideal: bool = False,
+              settled: bool = True, warn_misuse: bool = False) -> Rig:
+    """The paper's bench, chips aligned with the body frame (X right, Y forward, Z up).
+
+    ``mount`` places the sensor board on the airframe (default aligned); ``ideal`` builds the
+    sensors without noise, offset or sensitivity errors; ``settled=False`` powers everything on
+    at t = 0, so the firmware must wait out the chips' start-up times as on a real board.
+    """
     check_seed(seed)
     clock = VirtualClock()
     misuse = MisuseLog(warn=warn_misuse)
@@ -65,4 +76,14 @@ def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
     ground_uart = ground.add_uart(1, PAPER_UART)
     pc_port = UART(clock, "pc", PAPER_UART, misuse=misuse)
     ground_uart.connect(pc_port)
-    return Rig(seed, clock, world, uav, ground, pc_port, misuse)
+    rig = Rig(seed, clock, world, uav, ground, pc_port, misuse)
+    power_on_ns = SETTLED_NS if settled else 0
+    bus = uav.i2c(1)
+
+    mag = HMC5883L(clock, rng=component_rng(seed, "hmc5883l"), misuse=misuse, ideal=ideal,
+                   power_on_ns=power_on_ns)
+    mag.connect_input(world.source("magnetic_field", mount))
+    mag.connect_pin("DRDY", uav.pin("HMC_DRDY"))
+    bus.attach(HMC5883L.ADDRESS, I2CRegisterPort(mag, HMC5883L.ADDRESS))
+    rig.chips["hmc5883l"] = mag
+    return rig

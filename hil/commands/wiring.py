@@ -11,12 +11,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="rig seed (default 0)")
 
 
+def _part(device: object) -> str:
+    chip = getattr(device, "chip", device)
+    return getattr(chip, "part", type(chip).__name__)
+
+
 def main(args: argparse.Namespace) -> int:
     rig = paper_rig(seed=args.seed)
     for board in (rig.uav, rig.ground):
         print(f"{board.name}:")
         for number, bus in board.i2c_buses.items():
-            devices = ", ".join(f"0x{a:02X} {type(d).__name__}" for a, d in
+            devices = ", ".join(f"0x{a:02X} {_part(d)}" for a, d in
                                 sorted(bus.devices.items())) or "no devices"
             print(f"  i2c{number} ({bus.timing.name}): {devices}")
         for number, bus in board.spi_buses.items():

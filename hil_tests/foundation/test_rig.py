@@ -32,3 +32,9 @@ def test_component_streams_depend_only_on_seed_and_name():
     assert (a == b).all() and not (a == c).all()
     with pytest.raises(ConfigError, match="seed=-1"):
         paper_rig(seed=-1)
+
+
+def test_paper_rig_answers_smbus_calls_like_the_gy80():
+    rig = paper_rig()
+    bus = rig.uav.smbus(1)
+    assert bytes(bus.read_i2c_block_data(0x1E, 0x0A, 3)) == b"H43"  # HMC5883L identification
