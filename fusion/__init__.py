@@ -7,6 +7,21 @@ See docs/fusion.md.
 
 from fusion.accel_mag import accel_mag_euler, accel_mag_euler_array, accel_mag_quaternion
 from fusion.accel_mag_estimator import AccelMagEstimator
+from fusion.batch import BatchResult, PaperFilterBank, run_filter
+from fusion.calibration_inertial import (
+    GyroBiasCalibration,
+    PerAxisCalibration,
+    fit_accel_six_position,
+    fit_gyro_bias,
+)
+from fusion.calibration_mag import (
+    EllipsoidCalibration,
+    MagFitReport,
+    compare_mag_fits,
+    field_norm_error,
+    fit_mag_ellipsoid,
+    fit_mag_min_max,
+)
 from fusion.errors import FusionConfigError
 from fusion.filter_base import AttitudeFilter
 from fusion.gyro_integrator import GyroIntegrator
@@ -37,22 +52,34 @@ __all__ = [
     "MATH_OPS",
     "AccelMagEstimator",
     "AttitudeFilter",
+    "BatchResult",
+    "EllipsoidCalibration",
     "Float32Ops",
     "FusionConfigError",
     "FusionStatus",
+    "GyroBiasCalibration",
     "GyroIntegrator",
     "Madgwick2011",
+    "MagFitReport",
     "Mahony",
     "MathOps",
     "PaperFilter",
+    "PaperFilterBank",
+    "PerAxisCalibration",
     "accel_mag_euler",
     "accel_mag_euler_array",
     "accel_mag_quaternion",
+    "compare_mag_fits",
     "dcm_to_euler",
     "euler_deg_to_quaternion",
     "euler_to_dcm",
     "euler_to_quaternion",
     "fast_inv_sqrt_f32",
+    "field_norm_error",
+    "fit_accel_six_position",
+    "fit_gyro_bias",
+    "fit_mag_ellipsoid",
+    "fit_mag_min_max",
     "quaternion_angle",
     "quaternion_conjugate",
     "quaternion_from_axis_angle",
@@ -64,4 +91,5 @@ __all__ = [
     "quaternion_to_euler_deg",
     "rotate_body_to_nav",
     "rotate_nav_to_body",
+    "run_filter",
 ]
