@@ -133,7 +133,8 @@ class PaperFilterBank:
         q = self._initial if quaternion is None else self._lanes_quaternion("quaternion",
                                                                             quaternion)
         self._q = tuple(q.copy())
-        self._w_prev: tuple[NDArray[Any], ...] | None = None
+        self._w_prev: tuple[NDArray[Any], ...] = ()
+        self._ref_prev: tuple[NDArray[Any], ...] = ()
         self._status = np.zeros(self.n_filters, dtype=np.uint8)
 
     @property
@@ -213,71 +214,30 @@ class PaperFilterBank:
     def _step(self, gx: NDArray[Any], gy: NDArray[Any], gz: NDArray[Any], ax: NDArray[Any],
               ay: NDArray[Any], az: NDArray[Any], mx: NDArray[Any], my: NDArray[Any],
               mz: NDArray[Any]) -> None:
-        """PaperFilter.step on every lane (same operations, branches as masks)."""
-        c, s, beta = self._cos, self._sin, self._beta
-        half, half_t, t, one, two = self._half, self._half_t, self._t, self._one, self._two
+        """PaperFilter.step on every lane (same operations; branches become masks)."""
+        half, half_t, t, one = self._half, self._half_t, self._t, self._one
         zero = self.dtype.type(0.0)
         q0, q1, q2, q3 = self._q
         with np.errstate(all="ignore"):
             gyro_ok = np.isfinite(gx + gy + gz)
             if not gyro_ok.all():
                 gx, gy, gz = (np.where(gyro_ok, v, zero) for v in (gx, gy, gz))
-            px, py, pz = self._w_prev or (gx, gy, gz)
-            self._w_prev = (gx, gy, gz)
-
             n2 = ax * ax + ay * ay + az * az
             accel_ok = (n2 > zero) & (n2 < np.inf)
-            accel_all = accel_ok.all()
-            r = -(one / np.sqrt(n2 if accel_all else np.where(accel_ok, n2, one)))
+            r = -(one / np.sqrt(n2 if accel_ok.all() else np.where(accel_ok, n2, one)))
             ax = ax * r
             ay = ay * r
             az = az * r
-            q0q1 = q0 * q1
-            q0q2 = q0 * q2
-            q1q3 = q1 * q3
-            q2q3 = q2 * q3
-            q1q1 = q1 * q1
-            t31 = two * (q1q3 - q0q2)
-            t32 = two * (q2q3 + q0q1)
-            t33 = one - two * (q1q1 + q2 * q2)
-            ea1 = ax + t31
-            ea2 = ay + t32
-            ea3 = az + t33
             n2 = mx * mx + my * my + mz * mz
             mag_ok = (n2 > zero) & (n2 < np.inf)
-            mag_all = mag_ok.all()
-            r = one / np.sqrt(n2 if mag_all else np.where(mag_ok, n2, one))
-            t21 = two * (q1 * q2 + q0 * q3)
-            t22 = one - two * (q1q1 + q3 * q3)
-            t23 = two * (q2q3 - q0q1)
-            em1 = mx * r - c * t21 + s * t31
-            em2 = my * r - c * t22 + s * t32
-            em3 = mz * r - c * t23 + s * t33
-            u1 = ea1 + s * em1
-            u2 = ea2 + s * em2
-            u3 = ea3 + s * em3
-            v1 = c * em1
-            v2 = c * em2
-            v3 = c * em3
-            if not mag_all:  # the scalar branch: u = e_a, v = 0
-                u1, u2, u3 = (np.where(mag_ok, u, e) for u, e in ((u1, ea1), (u2, ea2), (u3, ea3)))
-                v1, v2, v3 = (np.where(mag_ok, v, zero) for v in (v1, v2, v3))
-            g0 = q1 * (u2 + v3) - q2 * u1 - q3 * v1
-            g1 = q3 * u1 + q0 * (u2 + v3) - q2 * v1 + two * q1 * (v2 - u3)
-            g2 = q3 * (u2 - v3) - q0 * u1 - q1 * v1 - two * q2 * u3
-            g3 = q2 * (u2 - v3) + q1 * u1 - q0 * v1 + two * q3 * v2
-            n2 = g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3
-            correct = n2 > zero
-            if accel_all and correct.all():
-                r = beta * (one / np.sqrt(n2))
-            else:
-                correct &= accel_ok
-                r = np.where(correct, beta * (one / np.sqrt(np.where(correct, n2, one))), zero)
-            b0 = g0 * r
-            b1 = g1 * r
-            b2 = g2 * r
-            b3 = g3 * r
+            r = one / np.sqrt(n2 if mag_ok.all() else np.where(mag_ok, n2, one))
+            ref = (ax, ay, az, mx * r, my * r, mz * r, accel_ok, mag_ok & accel_ok)
+            px, py, pz = self._w_prev or (gx, gy, gz)
+            ref_prev = self._ref_prev or ref
+            self._w_prev = (gx, gy, gz)
+            self._ref_prev = ref
 
+            b0, b1, b2, b3 = self._correction(q0, q1, q2, q3, ref_prev)
             px = half * px
             py = half * py
             pz = half * pz
@@ -289,6 +249,7 @@ class PaperFilterBank:
             p1 = q1 + k1 * t
             p2 = q2 + k2 * t
             p3 = q3 + k3 * t
+            b0, b1, b2, b3 = self._correction(p0, p1, p2, p3, ref)
             gx = half * gx
             gy = half * gy
             gz = half * gz
@@ -313,3 +274,48 @@ class PaperFilterBank:
         status |= np.where(accel_ok, 0, ACCEL_INVALID).astype(np.uint8)
         status |= np.where(mag_ok, 0, MAG_INVALID).astype(np.uint8)
         self._status = status
+
+    def _correction(self, q0: NDArray[Any], q1: NDArray[Any], q2: NDArray[Any],
+                    q3: NDArray[Any], ref: tuple[NDArray[Any], ...]) -> tuple[NDArray[Any], ...]:
+        """PaperFilter._correction on every lane."""
+        c, s, beta, one, two = self._cos, self._sin, self._beta, self._one, self._two
+        zero = self.dtype.type(0.0)
+        ax, ay, az, mx, my, mz, accel_ok, mag_ok = ref
+        q0q1 = q0 * q1
+        q0q2 = q0 * q2
+        q1q3 = q1 * q3
+        q2q3 = q2 * q3
+        q1q1 = q1 * q1
+        t31 = two * (q1q3 - q0q2)
+        t32 = two * (q2q3 + q0q1)
+        t33 = one - two * (q1q1 + q2 * q2)
+        ea1 = ax + t31
+        ea2 = ay + t32
+        ea3 = az + t33
+        t21 = two * (q1 * q2 + q0 * q3)
+        t22 = one - two * (q1q1 + q3 * q3)
+        t23 = two * (q2q3 - q0q1)
+        em1 = mx - c * t21 + s * t31
+        em2 = my - c * t22 + s * t32
+        em3 = mz - c * t23 + s * t33
+        u1 = ea1 + s * em1
+        u2 = ea2 + s * em2
+        u3 = ea3 + s * em3
+        v1 = c * em1
+        v2 = c * em2
+        v3 = c * em3
+        if not mag_ok.all():  # the scalar's gravity-only branch: u = e_a, v = 0
+            u1, u2, u3 = (np.where(mag_ok, u, e) for u, e in ((u1, ea1), (u2, ea2), (u3, ea3)))
+            v1, v2, v3 = (np.where(mag_ok, v, zero) for v in (v1, v2, v3))
+        g0 = q1 * (u2 + v3) - q2 * u1 - q3 * v1
+        g1 = q3 * u1 + q0 * (u2 + v3) - q2 * v1 + two * q1 * (v2 - u3)
+        g2 = q3 * (u2 - v3) - q0 * u1 - q1 * v1 - two * q2 * u3
+        g3 = q2 * (u2 - v3) + q1 * u1 - q0 * v1 + two * q3 * v2
+        n2 = g0 * g0 + g1 * g1 + g2 * g2 + g3 * g3
+        correct = n2 > zero
+        if accel_ok.all() and correct.all():
+            r = beta * (one / np.sqrt(n2))
+            return g0 * r, g1 * r, g2 * r, g3 * r
+        correct &= accel_ok
+        r = beta * (one / np.sqrt(np.where(correct, n2, one)))
+        return tuple(np.where(correct, g * r, zero) for g in (g0, g1, g2, g3))

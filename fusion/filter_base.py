@@ -55,6 +55,13 @@ class AttitudeFilter:
         self._reset_state()
         self._euler = self.euler(self.quaternion)
 
+    def _previous_rate(self, gyro: Any) -> tuple[Any, ...]:
+        """w(t) for the first RK2 step: ``gyro`` if given, else () (the first sample is used)."""
+        if gyro is None:
+            return ()
+        const = self.ops.const
+        return tuple(const(v) for v in validation.rate_vector("gyro", gyro))
+
     def _store_quaternion(self, q_nav: Quaternion) -> None:
         self._q = q_nav
 

@@ -40,6 +40,13 @@ class GyroIntegrator(AttitudeFilter):
         self._euler = self.euler(q)
         return q
 
+    def reset(self, quaternion: Any = None, *, gyro: Any = None) -> None:
+        """Restart from ``quaternion`` (or the initial attitude), the attitude one sample period
+        before the next sample; ``gyro`` is the rate at that time, w(t) of the first RK2 step
+        (default: the next sample's rate is used for both stages)."""
+        super().reset(quaternion)
+        self._w_prev = self._previous_rate(gyro)
+
     def _reset_state(self) -> None:
         self._w_prev = ()
 

@@ -65,6 +65,18 @@ def unit_quaternion(name: str, value: Any) -> tuple[float, float, float, float]:
     return q0, q1, q2, q3
 
 
+def rate_vector(name: str, value: Any) -> tuple[float, float, float]:
+    """Three finite numbers."""
+    allowed = "3 finite numbers (x, y, z)"
+    try:
+        x, y, z = (_as_real(name, v, allowed) for v in value)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, FusionConfigError):
+            raise
+        raise FusionConfigError(f"{name}={value!r} is not a 3-vector; allowed: {allowed}") from None
+    return x, y, z
+
+
 def sample_vectors(gyro: Any, accel: Any, mag: Any) -> FusionConfigError:
     """The error for update() arguments that are not three 3-vectors."""
     for name, value in (("gyro", gyro), ("accel", accel), ("mag", mag)):
