@@ -74,14 +74,17 @@ class AttitudeFilter:
             gx, gy, gz = gyro
             ax, ay, az = accel
             mx, my, mz = mag
-        except (TypeError, ValueError):
-            raise validation.sample_vectors(gyro, accel, mag) from None
-        number = self._number
-        if number is not None:
-            gx, gy, gz = number(gx), number(gy), number(gz)
-            ax, ay, az = number(ax), number(ay), number(az)
-            mx, my, mz = number(mx), number(my), number(mz)
-        q = self.step(gx, gy, gz, ax, ay, az, mx, my, mz)
+            number = self._number
+            if number is not None:
+                gx, gy, gz = number(gx), number(gy), number(gz)
+                ax, ay, az = number(ax), number(ay), number(az)
+                mx, my, mz = number(mx), number(my), number(mz)
+            q = self.step(gx, gy, gz, ax, ay, az, mx, my, mz)
+        except (TypeError, ValueError) as exc:
+            error = validation.sample_vectors(gyro=gyro, accel=accel, mag=mag)
+            if error is None:
+                raise
+            raise error from exc
         to_nav = self._to_nav
         if to_nav is not None:
             q = to_nav(q)

@@ -31,12 +31,15 @@ class GyroIntegrator(AttitudeFilter):
         """One gyro sample (rad/s, body axes); ``accel`` and ``mag`` are accepted and ignored."""
         try:
             gx, gy, gz = gyro
-        except (TypeError, ValueError):
-            raise validation.sample_vectors(gyro, (0, 0, 0), (0, 0, 0)) from None
-        number = self._number
-        if number is not None:
-            gx, gy, gz = number(gx), number(gy), number(gz)
-        q = self.step(gx, gy, gz)
+            number = self._number
+            if number is not None:
+                gx, gy, gz = number(gx), number(gy), number(gz)
+            q = self.step(gx, gy, gz)
+        except (TypeError, ValueError) as exc:
+            error = validation.sample_vectors(gyro=gyro)
+            if error is None:
+                raise
+            raise error from exc
         self._euler = self.euler(q)
         return q
 

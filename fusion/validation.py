@@ -77,14 +77,16 @@ def rate_vector(name: str, value: Any) -> tuple[float, float, float]:
     return x, y, z
 
 
-def sample_vectors(gyro: Any, accel: Any, mag: Any) -> FusionConfigError:
-    """The error for update() arguments that are not three 3-vectors."""
-    for name, value in (("gyro", gyro), ("accel", accel), ("mag", mag)):
+def sample_vectors(**vectors: Any) -> FusionConfigError | None:
+    """The error for update() arguments that are not 3-vectors of numbers (None if they are)."""
+    allowed = "allowed: a sequence of 3 numbers (x, y, z)"
+    for name, value in vectors.items():
         try:
             if len(value) != 3:
                 raise TypeError
         except TypeError:
-            return FusionConfigError(
-                f"{name}={value!r} is not a 3-vector; allowed: a sequence of 3 numbers (x, y, z)"
-            )
-    return FusionConfigError("gyro, accel and mag must each be a sequence of 3 numbers")
+            return FusionConfigError(f"{name}={value!r} is not a 3-vector; {allowed}")
+        for component in value:
+            if isinstance(component, str | bytes) or not hasattr(component, "__mul__"):
+                return FusionConfigError(f"{name}={value!r} holds {component!r}; {allowed}")
+    return None
