@@ -160,3 +160,21 @@ def test_paper_filter_with_a_wrong_inclination_settles_off_the_truth():
     matched = PaperFilter(inclination_deg=55.0, initial_quaternion=q_true)
     result = run_filter(matched, np.zeros((n, 3)), np.tile(accel, (n, 1)), np.tile(mag, (n, 1)))
     assert attitude_error_deg(result.quaternion[-1], q_true) < math.degrees(0.8 * T)
+
+
+def test_mahony_integral_term_learns_a_gyro_bias():
+    q_true = euler_deg_to_quaternion(10.0, -20.0, 45.0)
+    accel, mag = readings(q_true)
+    bias = np.array([0.02, -0.01, 0.015])
+    n = 6000
+    errors = {}
+    for ki in (0.0, 0.2):
+        filt = Mahony(kp=1.0, ki=ki, sample_period_s=T, initial_quaternion=q_true)
+        result = run_filter(filt, np.tile(bias, (n, 1)), np.tile(accel, (n, 1)),
+                            np.tile(mag, (n, 1)))
+        errors[ki] = attitude_error_deg(result.quaternion[-1], q_true)
+        if ki:
+            assert np.allclose(filt.integral, -bias, atol=1e-6)
+    # proportional only: the bias is balanced by a standing error of about |bias| / kp rad
+    assert errors[0.0] > 0.5 * math.degrees(np.linalg.norm(bias))
+    assert errors[0.2] < 1e-3
