@@ -130,3 +130,29 @@ def test_the_reference_itself_tracks_the_truth():
     accel, mag = readings(q_true)
     est = paper_reference(rates[1:], accel[1:], mag[1:], 0.8, 34.17, period, q_true[0])
     assert attitude_error_deg(est, q_true[1:]).max() < math.degrees(0.8 * period)
+
+
+@settings(max_examples=50, deadline=None)
+@given(q=st.tuples(*(st.floats(-1.0, 1.0),) * 4).filter(lambda v: sum(c * c for c in v) > 0.1),
+       a=st.tuples(*(st.floats(-1.0, 1.0),) * 3).filter(lambda v: sum(c * c for c in v) > 0.1),
+       m=st.tuples(*(st.floats(-1.0, 1.0),) * 3).filter(lambda v: sum(c * c for c in v) > 0.1),
+       inclination=st.floats(-80.0, 80.0), beta=st.floats(0.01, 3.0))
+def test_one_correction_is_beta_times_the_unit_gradient(q, a, m, inclination, beta):
+    q = np.asarray(q) / np.linalg.norm(q)
+    a = np.asarray(a) / np.linalg.norm(a)
+    m = np.asarray(m) / np.linalg.norm(m)
+    d = math.radians(inclination)
+
+    def objective(qq):  # f(q) = 1/2 |(e_a, e_m)|^2 with eq. 17-20
+        c_nb = dcm_eq13(qq).T
+        field = [0.0, math.cos(d), -math.sin(d)]
+        e = np.concatenate((a - c_nb @ [0.0, 0.0, -1.0], m - c_nb @ field))
+        return 0.5 * e @ e
+
+    h = 1e-6
+    grad = np.array([(objective(q + h * e) - objective(q - h * e)) / (2 * h) for e in np.eye(4)])
+    if np.linalg.norm(grad) < 1e-4:
+        return  # direction undefined at a minimum
+    filt = PaperFilter(beta=beta, inclination_deg=inclination)
+    got = np.array(filt.correction(*q, *a, *m))
+    assert np.allclose(got, beta * grad / np.linalg.norm(grad), atol=1e-6 * beta)
