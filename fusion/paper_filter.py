@@ -56,7 +56,8 @@ class PaperFilter(AttitudeFilter):
     def reset(self, quaternion: Any = None, *, gyro: Any = None) -> None:
         """Restart from ``quaternion`` (or the initial attitude), the attitude one sample period
         before the next sample; ``gyro`` is the rate at that time, w(t) of the first RK2 step
-        (default: the next sample's rate is used for both stages)."""
+        (default: the next sample's rate is used for both stages). The first K1 correction uses
+        the next sample's accelerometer and field, the only ones there are."""
         super().reset(quaternion)
         self._w_prev = self._previous_rate(gyro)
 
