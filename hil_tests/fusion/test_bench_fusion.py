@@ -8,9 +8,10 @@ batch bank >= 2 million samples per second over 10,000 parallel filters.
 import numpy as np
 import pytest
 from ahrs.filters import Madgwick
-from fusion_scenarios import readings, trajectory
 
 from fusion import GyroIntegrator, Madgwick2011, PaperFilter, PaperFilterBank
+
+from .fusion_scenarios import readings, trajectory
 
 pytestmark = pytest.mark.benchmark
 

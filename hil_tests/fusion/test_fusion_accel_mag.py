@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-from fusion_scenarios import readings, wrap_deg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -18,6 +17,8 @@ from fusion import (
     euler_deg_to_quaternion,
     quaternion_angle,
 )
+
+from .fusion_scenarios import readings, wrap_deg
 
 
 @settings(max_examples=200)

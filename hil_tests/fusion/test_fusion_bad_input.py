@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-from fusion_scenarios import attitude_error_deg, readings
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,6 +18,8 @@ from fusion import (
     PaperFilter,
     euler_deg_to_quaternion,
 )
+
+from .fusion_scenarios import attitude_error_deg, readings
 
 MARG_FILTERS = [PaperFilter, Madgwick2011, Mahony]
 ALL_FILTERS = [*MARG_FILTERS, GyroIntegrator, AccelMagEstimator]

@@ -6,7 +6,6 @@ Euler angles within float rounding (numpy's arcsin/arctan2 may differ from math'
 
 import numpy as np
 import pytest
-from fusion_scenarios import readings, trajectory
 
 from fusion import (
     AccelMagEstimator,
@@ -19,6 +18,8 @@ from fusion import (
     PaperFilterBank,
     run_filter,
 )
+
+from .fusion_scenarios import readings, trajectory
 
 SEED = np.random.SeedSequence(1000)
 

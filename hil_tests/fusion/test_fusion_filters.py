@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-from fusion_scenarios import attitude_error_deg, readings, trajectory, wrap_deg
 
 from fusion import (
     GyroIntegrator,
@@ -16,6 +15,8 @@ from fusion import (
     quaternion_product,
     run_filter,
 )
+
+from .fusion_scenarios import attitude_error_deg, readings, trajectory, wrap_deg
 
 T = 0.01
 SEED = 20150401

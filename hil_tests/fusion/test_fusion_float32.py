@@ -5,7 +5,6 @@ import struct
 
 import numpy as np
 import pytest
-from fusion_scenarios import attitude_error_deg, readings, trajectory
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -19,6 +18,8 @@ from fusion import (
     fast_inv_sqrt_f32,
     run_filter,
 )
+
+from .fusion_scenarios import attitude_error_deg, readings, trajectory
 
 FILTERS = [PaperFilter, Madgwick2011, Mahony, GyroIntegrator]
 

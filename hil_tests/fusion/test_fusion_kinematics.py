@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from fusion_scenarios import attitude_error_deg, trajectory
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -14,6 +13,8 @@ from fusion import (
     quaternion_product,
     quaternion_rate,
 )
+
+from .fusion_scenarios import attitude_error_deg, trajectory
 
 T = 0.01
 

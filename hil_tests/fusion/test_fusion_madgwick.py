@@ -12,11 +12,12 @@ import math
 import numpy as np
 import pytest
 from ahrs.filters import Madgwick
-from fusion_scenarios import attitude_error_deg, readings, trajectory
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fusion import Madgwick2011, euler_deg_to_quaternion, quaternion_product, run_filter
+
+from .fusion_scenarios import attitude_error_deg, readings, trajectory
 
 Z90 = np.array([math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)])
 

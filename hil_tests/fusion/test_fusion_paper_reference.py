@@ -10,11 +10,12 @@ Omega of eq. 11 and Heun's RK2 of eq. 12 applied to q_dot_est with the samples a
 import math
 
 import numpy as np
-from fusion_scenarios import attitude_error_deg, readings, trajectory
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fusion import PaperFilter, quaternion_from_axis_angle, quaternion_product, run_filter
+
+from .fusion_scenarios import attitude_error_deg, readings, trajectory
 
 
 def dcm_eq13(q):

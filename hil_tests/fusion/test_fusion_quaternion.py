@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-from fusion_scenarios import wrap_deg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -26,6 +25,8 @@ from fusion import (
     rotate_body_to_nav,
     rotate_nav_to_body,
 )
+
+from .fusion_scenarios import wrap_deg
 
 components = st.floats(-1.0, 1.0, allow_nan=False)
 quaternions = st.tuples(components, components, components, components).filter(
