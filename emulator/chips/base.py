@@ -173,21 +173,16 @@ class SensorChip(RegisterChip):
         self.temperature_c: float = 25.0
 
     def connect_input(self, source: InputSource) -> None:
-        """``source(t_ns)`` gives the physical input in chip axes (SI units, field in gauss).
-
-        The chip first catches up with the clock, so samples already due keep the old input.
-        """
+        """``source(t_ns)`` gives the physical input in chip axes (SI units, field in gauss)."""
         if not callable(source):
             raise ConfigError("source", source, "a callable taking virtual time in ns")
-        self.sync()
         self._source = source
 
     def set_constant_input(self, value: Vector) -> None:
-        """Hold the input at ``value`` from now on (chip axes, SI units, field in gauss)."""
+        """Hold the physical input at ``value`` (chip axes, SI units, field in gauss)."""
         vec = tuple(float(v) for v in value)
         if len(vec) != 3:
             raise ConfigError("value", value, "three components (x, y, z)")
-        self.sync()
         self._source = lambda _t, v=vec: v
 
     def physical_input(self, t_ns: int) -> Vector:

@@ -33,7 +33,7 @@ import numpy as np
 from ..clock import Event, VirtualClock
 from ..errors import ConfigError, MisuseLog, check_choice, check_range
 from ..gpio import Pin
-from .base import ChannelSpec, I2CRegisterPort, SensorChip, SPIRegisterPort
+from .base import ChannelSpec, I2CRegisterPort, InputSource, SensorChip, SPIRegisterPort, Vector
 from .l3g4200d_error_model import L3G4200DErrors
 from .l3g4200d_fifo import WATERMARK_RULES, GyroFifo
 from .l3g4200d_int1 import Int1Generator
@@ -136,9 +136,10 @@ class L3G4200D(SensorChip):
                  name: str | None = None, misuse: MisuseLog | None = None, ideal: bool = False,
                  sdo: int = 1, axis_bit_order: str = "xyz", watermark_rule: str = "greater",
                  fifo_burst_rollover: bool = True, turn_on_ms: float = 100.0,
-                 boot_ms: float = 5.0, lpf1_cutoff_hz: tuple[float, ...] = LPF1_CUTOFF_HZ,
+                 boot_ms: float = 10.0, lpf1_cutoff_hz: tuple[float, ...] = LPF1_CUTOFF_HZ,
                  reference_weight_lsb: int = 256, sensitivity_tolerance: float = 0.02,
-                 int2_polarity: str = "fixed") -> None:
+                 int2_polarity: str = "fixed", power_on_ns: int | None = None,
+                 errors: L3G4200DErrors | None = None) -> None:
         check_choice("sdo", sdo, (0, 1))
         check_choice("axis_bit_order", axis_bit_order, AXIS_BIT_ORDERS)
         check_choice("watermark_rule", watermark_rule, WATERMARK_RULES)
@@ -149,6 +150,16 @@ class L3G4200D(SensorChip):
         check_choice("reference_weight_lsb", reference_weight_lsb, (1, 16, 128, 256))
         check_range("sensitivity_tolerance", sensitivity_tolerance, 0.0, 0.2)
         check_choice("int2_polarity", int2_polarity, INT2_POLARITY)
+        if rng is not None and not isinstance(rng, np.random.Generator):
+            raise ConfigError("rng", rng, "a numpy.random.Generator (or None)")
+        if power_on_ns is None:
+            power_on_ns = clock.now_ns
+        elif (not isinstance(power_on_ns, int) or isinstance(power_on_ns, bool)
+              or power_on_ns > clock.now_ns):
+            raise ConfigError("power_on_ns", power_on_ns,
+                              f"an integer time in ns not later than now ({clock.now_ns})")
+        if errors is not None and (ideal or not isinstance(errors, L3G4200DErrors)):
+            raise ConfigError("errors", errors, "an L3G4200DErrors, and only without ideal=True")
         cutoffs = tuple(lpf1_cutoff_hz) if isinstance(lpf1_cutoff_hz, tuple | list) else ()
         if len(cutoffs) != 4 or not all(
                 isinstance(f, int | float) and 0 < f < odr / 2 for f, odr in zip(cutoffs, ODR_HZ,
@@ -165,8 +176,11 @@ class L3G4200D(SensorChip):
             "reference_weight_lsb": reference_weight_lsb,
             "sensitivity_tolerance": float(sensitivity_tolerance), "int2_polarity": int2_polarity,
         }
-        self.errors = L3G4200DErrors.ideal() if ideal else L3G4200DErrors.draw(
-            self.rng, sensitivity_tolerance)
+        if errors is None:
+            errors = L3G4200DErrors.ideal() if ideal else L3G4200DErrors.draw(
+                self.rng, sensitivity_tolerance)
+        self.errors = errors
+        self.power_on_ns = power_on_ns
         self._axis_bits = tuple(1 << "xyz".index(axis) for axis in axis_bit_order)
         self._rollover = fifo_burst_rollover
         self._turn_on_ns = round(turn_on_ms * 1e6)
@@ -207,8 +221,21 @@ class L3G4200D(SensorChip):
         self._event: Event | None = None
         self._use_h = self._use_2 = False
         self._configure()
+        if power_on_ns + self._boot_ns > clock.now_ns:  # the trim download after power-up
+            self._boot_end_ns = power_on_ns + self._boot_ns
+            self.regs.values[CTRL_REG5] |= BOOT
 
     # -- inputs ---------------------------------------------------------------------------------
+    def connect_input(self, source: InputSource) -> None:
+        """Angular rate in chip axes, rad/s, from now on (samples already due keep the old one)."""
+        self.sync()
+        super().connect_input(source)
+
+    def set_constant_input(self, value: Vector) -> None:
+        """Hold the angular rate (chip axes, rad/s) from now on."""
+        self.sync()
+        super().set_constant_input(value)
+
     @property
     def temperature_c(self) -> float:
         """Die temperature, degC; a change applies from now on (the chip catches up first)."""
@@ -715,9 +742,17 @@ class L3G4200D(SensorChip):
     def connect_pin(self, name: str, pin: Pin) -> None:
         """Wire an output: 'INT1' or 'DRDY' (also called 'INT2')."""
         check_choice("name", name, tuple(PIN_NAMES))
+        if not isinstance(pin, Pin):
+            raise ConfigError("pin", pin, "an emulator.gpio.Pin")
         key = PIN_NAMES[name]
         self._pins[key] = pin
         pin.set_refresh(self.sync)
+        pin.add_listen_hook(self._on_listen)
+        self._pins_changed()
+
+    def _on_listen(self) -> None:
+        """Someone started waiting for edges: catch up and schedule the next one."""
+        self.sync()
         self._pins_changed()
 
     def _pins_changed(self) -> None:
@@ -792,6 +827,8 @@ class L3G4200D(SensorChip):
             "name": self.name,
             "i2c_address": self.i2c_address,
             "ideal": self.ideal,
+            "power_on_ns": self.power_on_ns,
+            "temperature_c": self.temperature_c,
             "options": dict(self.options),
             "errors": self.errors.as_dict(),
             "config": {

@@ -86,6 +86,8 @@ class GyroRig:
 
 
 def make_rig(seed: int = 1, *, hz: int = 400_000, **options) -> GyroRig:
+    """A part powered long ago (its power-up boot is over) unless ``power_on_ns`` says."""
+    options.setdefault("power_on_ns", -1_000_000_000)
     clock = VirtualClock()
     misuse = MisuseLog()
     rng = np.random.default_rng(np.random.SeedSequence(seed))
