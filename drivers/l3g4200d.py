@@ -31,6 +31,7 @@ SENSITIVITY_DPS = {250: 8.75e-3, 500: 17.5e-3, 2000: 70e-3}  # section 5.4
 SELF_TEST_TYP_DPS = {250: 130.0, 500: 200.0, 2000: 530.0}  # section 5.4
 FIFO_MODES = {"bypass": 0, "fifo": 1, "stream": 2, "stream-to-fifo": 3, "bypass-to-stream": 4}
 DEG_TO_RAD = math.pi / 180.0
+LPF1_SETTLE_S = 0.08
 
 Triple = tuple[float, float, float]
 RawTriple = tuple[int, int, int]
@@ -187,12 +188,15 @@ class L3G4200DDriver:
     def configure(self, odr_hz: float = 100, full_scale_dps: int = 250, *,
                   bandwidth_hz: float | None = None, high_pass_code: int | None = None,
                   bdu: bool = True, big_endian: bool = False, drdy_on_int2: bool = False,
-                  fifo: str = "bypass", watermark: int = 0) -> None:
-        """Probe, then program rate, LPF2 bandwidth, scale, BDU, FIFO; power on last.
+                  fifo: str = "bypass", watermark: int = 0, discard: int | None = None) -> None:
+        """Probe, program rate, LPF2 bandwidth, scale and BDU, power on, then the FIFO.
 
         ``bandwidth_hz`` None leaves LPF2 out of the output path (Out_Sel = 00, section 5.10);
         a cut-off from the ODR's row of section 5.1 selects it (Out_Sel = 10).
         ``high_pass_code`` (HPCF 0-9) inserts the HPF in normal mode ahead of the output.
+        The first samples after turn-on are unsettled (section 5.2, 9 item 16): ``discard`` of
+        them are read and dropped before the FIFO mode is enabled; by default those of
+        :meth:`settle_samples`.
         """
         self.probe()
         if odr_hz not in self.ODR_HZ:
@@ -215,25 +219,37 @@ class L3G4200DDriver:
             raise ValueError(f"fifo={fifo!r} is not allowed: one of {tuple(FIFO_MODES)}")
         if watermark not in range(32):
             raise ValueError(f"watermark={watermark!r} is not allowed: 0 to 31")
+        if discard is None:
+            discard = self.settle_samples(odr_hz, bandwidth_hz)
+        elif not isinstance(discard, int) or discard < 0:
+            raise ValueError(f"discard={discard!r} is not allowed: None or an integer >= 0")
         ctrl2 = 0x00 if high_pass_code is None else (0b10 << 4) | high_pass_code
         ctrl3 = 0x08 if drdy_on_int2 else 0x00
         ctrl4 = (0x80 if bdu else 0) | (0x40 if big_endian else 0) \
             | FULL_SCALE_CODES[full_scale_dps] << 4
         out_sel = 0b10 if bandwidth_hz is not None else 0b01 if high_pass_code is not None else 0
-        ctrl5 = (0x40 if fifo != "bypass" else 0) | (0x10 if high_pass_code is not None else 0) \
-            | out_sel
+        ctrl5 = (0x10 if high_pass_code is not None else 0) | out_sel
         self.write_register(CTRL_REG2, ctrl2)
         self.write_register(CTRL_REG3, ctrl3)
         self.write_register(CTRL_REG4, ctrl4)
         self.write_register(CTRL_REG5, ctrl5)
-        self.write_register(FIFO_CTRL_REG, 0x00)  # bypass first: the FIFO restart path
-        if fifo != "bypass":
-            self.write_register(FIFO_CTRL_REG, FIFO_MODES[fifo] << 5 | watermark)
+        self.write_register(FIFO_CTRL_REG, 0x00)  # bypass: empties the FIFO
         self.write_register(CTRL_REG1, dr << 6 | bw << 4 | 0x0F)
         self.full_scale_dps = full_scale_dps
         self.odr_hz = odr_hz
         self._ctrl4 = ctrl4
         self.bias = None
+        self._discard(discard)
+        if fifo != "bypass":
+            self.set_fifo(fifo, watermark)
+
+    @staticmethod
+    def settle_samples(odr_hz: float, bandwidth_hz: float | None = None) -> int:
+        """Samples to drop after turn-on: LPF1 (cut-off undocumented, about 32 Hz at the lowest
+        ODR) gets 80 ms, about 15 time constants; LPF2, when selected, 11 time constants more
+        (e^-11: half an LSB of a full-scale step)."""
+        seconds = LPF1_SETTLE_S + (11.0 / (2 * math.pi * bandwidth_hz) if bandwidth_hz else 0.0)
+        return math.ceil(odr_hz * seconds)
 
     def power_down(self) -> None:
         self.write_register(CTRL_REG1, self.read_register(CTRL_REG1) & ~0x08)

@@ -290,3 +290,17 @@ def test_int2_polarity_option(option: str, level_idle: int) -> None:
     """Section 12 item 6 [C]: H_Lactive applies to INT1 only by default."""
     _, pin = drdy_rig(0x20 | 0x08, int2_polarity=option)
     assert pin.value == level_idle
+
+
+def test_listener_added_after_configuration_still_gets_timed_edges() -> None:
+    """A lazy chip learns of a new edge listener (Pin listen hook) and schedules from then on."""
+    rig, pin = drdy_rig(0x08)
+    start = rig.clock.now_ns
+    rig.chip.write_register(0x20, 0x4F)
+    rig.clock.advance(12_000_000)  # two samples, nobody listening
+    assert pin.value == 1  # reading the line brings it up to date
+    edges: list[int] = []
+    pin.on_edge(lambda _p, _l: edges.append(rig.clock.now_ns), "rising")
+    rig.chip.read_block(0x28, 6, True)  # DRDY falls; the next sample raises it
+    rig.clock.advance(10_000_000)
+    assert edges == [start + 15_000_000]  # unread since: DRDY stays high, no second edge
