@@ -13,6 +13,9 @@ from hypothesis import strategies as st
 
 from emulator.chips.l3g4200d import L3G4200D
 from emulator.chips.l3g4200d_regs import REGISTER_MAP
+from emulator.clock import VirtualClock
+from emulator.errors import HardwareMisuseWarning, MisuseLog
+from emulator.i2c import I2CBus
 
 from .test_l3g4200d_rig import make_rig
 
@@ -148,3 +151,15 @@ def test_ids_and_addresses() -> None:
     rig = make_rig(sdo=0)
     assert rig.chip.i2c_address == 0x68
     assert rig.read1(0x0F) == 0xD3
+
+
+def test_misuse_becomes_a_warning_when_asked() -> None:
+    """A driver developer's view: MisuseLog(warn=True) turns each record into a warning."""
+    clock = VirtualClock()
+    chip = L3G4200D(clock, misuse=MisuseLog(warn=True), power_on_ns=0)
+    bus = I2CBus(clock)
+    bus.attach(chip.i2c_address, chip.i2c_port())
+    with pytest.warns(HardwareMisuseWarning, match="reserved address 0x05"):
+        bus.write(0x69, b"\x05\x01")  # PX4's L3GD20H I2C-disable write (section 9 item 14)
+    with pytest.warns(HardwareMisuseWarning, match="ST=10 is not allowed"):
+        bus.write(0x69, b"\x23\x04")
