@@ -332,7 +332,7 @@ class L3G4200D(SensorChip):
 
     def _update_gains(self) -> None:
         """Gain (dps per rad/s) and bias (dps) per axis at today's temperature and settings."""
-        t = self.temperature_c
+        t = self._temperature_c
         self._gain_temp = t
         errors = self.errors
         g = errors.gain(t)
@@ -578,7 +578,7 @@ class L3G4200D(SensorChip):
         if k1 <= k0:
             return
         self._k = k1
-        if self.temperature_c != self._gain_temp:
+        if self._temperature_c != self._gain_temp:
             self._update_gains()
         start = k0 + 1
         if k1 - k0 > self._settle + FIFO_DEPTH + 2 and not self._int1.enabled:

@@ -117,7 +117,7 @@ HPF_CUTOFF_HZ = (
 )
 
 # -- CTRL_REG3 (section 3.3) ----------------------------------------------------------------------
-I1_INT1, I1_BOOT, H_LACTIVE, PP_OD = 0x80, 0x40, 0x20, 0x10
+I1_INT1, I1_BOOT, H_LACTIVE = 0x80, 0x40, 0x20  # bit 4 PP_OD is stored only (docs)
 I2_DRDY, I2_WTM, I2_ORUN, I2_EMPTY = 0x08, 0x04, 0x02, 0x01
 
 # -- CTRL_REG4 (section 3.4, 5.4, 5.5) ------------------------------------------------------------
@@ -131,7 +131,7 @@ SELF_TEST_CHANGE_DPS = {250: 130.0, 500: 200.0, 2000: 530.0}  # typ, section 5.4
 ZERO_RATE_TEMPCO_DPS = {250: 0.03, 500: 0.03, 2000: 0.04}
 SENSITIVITY_TEMP_CHANGE = 0.02  # +-2 % over -40..+85 degC (section 5.4)
 RATE_NOISE_DENSITY = 0.03  # dps/sqrt(Hz) (section 5.4)
-ST_NORMAL, ST_POSITIVE, ST_NOT_ALLOWED, ST_NEGATIVE = 0, 1, 2, 3
+ST_POSITIVE, ST_NOT_ALLOWED, ST_NEGATIVE = 0b01, 0b10, 0b11  # 00 is normal mode
 
 # -- CTRL_REG5 (section 3.5, 5.10) ----------------------------------------------------------------
 BOOT, FIFO_EN, HPEN = 0x80, 0x40, 0x10
