@@ -1,0 +1,365 @@
+"""The physical radio channel between nRF24L01+ radios: a :class:`~.air.Medium` with loss physics.
+
+For every packet a radio transmits, each other attached radio receives, at the packet's last
+bit, the packet's bits with the errors the physics gives them, and the power they arrived with:
+
+1. Mean received power: P = P_tx + 2 G_ant - PL(d) (:mod:`.propagation`), with the packet's
+   transmit power, the antenna gain of each end, and the distance of that pair of radios.
+2. Block fading: P + 10 log10 g, one Rician power gain g per packet from the pair's fading
+   process (:mod:`.fading`), shared by both directions, so an ACK sees its packet's channel.
+3. Thermal noise: every bit is wrong independently with the receiver's BER at that power and
+   data rate (:mod:`.receiver`): the steep cliff around the sensitivity.
+4. Other users of the band: bits sampled while the receiver's RF channel is occupied by a
+   foreign burst are random (:mod:`.interference`): the distance-independent floor.
+5. Collisions between attached radios: bits of a packet overlapped, on the same RF channel, by
+   another packet whose power is not at least the co-channel capture ratio C/I below it are
+   random (datasheet section 5: 7 dB at 250 kbps, 12 dB at 1 Mbps, 11 dB at 2 Mbps).
+
+The receiver applies its own channel, data-rate, address and CRC rules to what it gets, so a
+corrupted packet fails its CRC rather than being dropped by fiat. Every radio receives every
+packet, whatever it is tuned to: the channel cannot see a chip's registers, and the chip finds
+nothing valid in a packet on another RF channel or rate. Errors in the preamble are not
+modelled (the receiver locks onto the address).
+
+The defaults of :class:`ChannelModel` are the calibration of :mod:`.calibration` to the
+paper's configuration; see docs/radio-model.md for the derivation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from types import MappingProxyType
+
+import numpy as np
+
+from ..clock import VirtualClock
+from ..errors import ConfigError, check_range
+from .air import AirPacket, AirReceiver
+from .draws import UniformDraws
+from .fading import FadingProcess, coherence_time_s
+from .interference import OccupancyProcess
+from .propagation import carrier_frequency_hz, path_loss_db, wavelength_m
+from .receiver import bit_error_rate
+
+# Datasheet section 5: sensitivity at 0.1 % BER, and the co-channel C/I for an nRF-modulated
+# interferer, per air data rate.
+DATASHEET_SENSITIVITY_DBM = MappingProxyType({250_000: -94.0, 1_000_000: -85.0,
+                                              2_000_000: -82.0})
+DATASHEET_SENSITIVITY_BER = 1e-3
+DATASHEET_CAPTURE_RATIO_DB = MappingProxyType({250_000: 7.0, 1_000_000: 12.0, 2_000_000: 11.0})
+
+
+@dataclass(frozen=True)
+class ChannelModel:
+    """The channel's physical parameters (defaults: fitted by :func:`.calibration.calibrate`).
+
+    * ``antenna_gain_dbi``: gain of each radio's antenna, both ends alike, including any
+      external amplification and cable loss (fitted).
+    * ``path_loss_exponent``, ``reference_distance_m``: log-distance law, free space up to d0.
+    * ``rician_k_db``: line-of-sight to scattered power; ``-inf`` is Rayleigh fading.
+    * ``relative_speed_m_s``: sets the coherence time; ``inf`` makes every packet's fade
+      independent. It does not change the long-run loss, only how losses cluster.
+    * ``interference_duty``: fraction of the time a receiver's RF channel is occupied by other
+      users strong enough to swamp the link (fitted); ``interference_burst_s`` their mean burst.
+    * ``sensitivity_dbm``, ``sensitivity_ber``: the receiver's BER anchor per data rate.
+    * ``capture_ratio_db``: co-channel C/I per data rate, for collisions between attached radios.
+    """
+
+    antenna_gain_dbi: float = 0.8107
+    path_loss_exponent: float = 2.0
+    reference_distance_m: float = 1.0
+    rician_k_db: float = 6.0
+    relative_speed_m_s: float = 5.0
+    interference_duty: float = 0.002908
+    interference_burst_s: float = 1e-3
+    sensitivity_dbm: Mapping[int, float] = field(
+        default_factory=lambda: DATASHEET_SENSITIVITY_DBM)
+    sensitivity_ber: float = DATASHEET_SENSITIVITY_BER
+    capture_ratio_db: Mapping[int, float] = field(
+        default_factory=lambda: DATASHEET_CAPTURE_RATIO_DB)
+
+    def __post_init__(self) -> None:
+        check_range("antenna_gain_dbi", self.antenna_gain_dbi, -30.0, 40.0, "dBi")
+        check_range("path_loss_exponent", self.path_loss_exponent, 1.0, 6.0)
+        check_range("reference_distance_m", self.reference_distance_m, 0.01, 1000.0, "m")
+        if not (self.rician_k_db == -math.inf
+                or (isinstance(self.rician_k_db, int | float)
+                    and -40.0 <= self.rician_k_db <= 40.0)):
+            raise ConfigError("rician_k_db", self.rician_k_db,
+                              "-inf (Rayleigh) or a number from -40 dB to 40 dB")
+        if not (isinstance(self.relative_speed_m_s, int | float)
+                and 0.0 < self.relative_speed_m_s <= math.inf):
+            raise ConfigError("relative_speed_m_s", self.relative_speed_m_s,
+                              "a speed > 0 m/s, or inf for independent fades")
+        check_range("interference_duty", self.interference_duty, 0.0, 0.99)
+        check_range("interference_burst_s", self.interference_burst_s, 1e-6, 10.0, "s")
+        check_range("sensitivity_ber", self.sensitivity_ber, 1e-9, 0.1)
+        for name in ("sensitivity_dbm", "capture_ratio_db"):
+            table = getattr(self, name)
+            if not isinstance(table, Mapping) or set(table) != set(DATASHEET_SENSITIVITY_DBM):
+                raise ConfigError(name, table, "a mapping with a value for each data rate "
+                                  f"{sorted(DATASHEET_SENSITIVITY_DBM)} (bps)")
+            object.__setattr__(self, name, MappingProxyType(dict(table)))
+
+    def mean_rx_power_dbm(self, tx_power_dbm: float, distance_m: float, rf_channel: int) -> float:
+        """P_tx + 2 G_ant - PL(d) at RF channel ``rf_channel``."""
+        loss = path_loss_db(distance_m, carrier_frequency_hz(rf_channel),
+                            self.path_loss_exponent, self.reference_distance_m)
+        return tx_power_dbm + 2.0 * self.antenna_gain_dbi - loss
+
+    def bit_error_rate(self, rx_power_dbm: float, data_rate_bps: int) -> float:
+        return bit_error_rate(rx_power_dbm, self.sensitivity_dbm[data_rate_bps],
+                              self.sensitivity_ber)
+
+
+MODEL_PARAMETERS = tuple(f.name for f in fields(ChannelModel))
+
+
+Seed = np.random.SeedSequence | np.random.Generator | int
+
+
+def seed_sequence(rng: Seed) -> np.random.SeedSequence:
+    """The root seed of a channel: a SeedSequence as given, a Generator's own, or an int's."""
+    if isinstance(rng, np.random.SeedSequence):
+        return rng
+    if isinstance(rng, np.random.Generator):
+        return rng.bit_generator.seed_seq
+    if isinstance(rng, int) and not isinstance(rng, bool) and rng >= 0:
+        return np.random.SeedSequence(rng)
+    raise ConfigError("rng", rng, "a numpy SeedSequence, a numpy Generator or an int >= 0")
+
+
+@dataclass
+class ChannelStats:
+    """What the channel has carried: one delivery per receiver per transmission."""
+
+    transmissions: int = 0
+    deliveries: int = 0
+    corrupted: int = 0
+    interference_hits: int = 0
+    collisions: int = 0
+
+
+class _Arrival:
+    """One packet as it reaches one receiver."""
+
+    __slots__ = ("packet", "power_dbm", "sender")
+
+    def __init__(self, packet: AirPacket, sender: _Node, power_dbm: float) -> None:
+        self.packet = packet
+        self.sender = sender
+        self.power_dbm = power_dbm
+
+
+class _Node:
+    """An attached radio with what only its location knows: arrivals and foreign occupancy."""
+
+    __slots__ = ("arrivals", "index", "occupancy", "radio")
+
+    def __init__(self, radio: AirReceiver, index: int) -> None:
+        self.radio = radio
+        self.index = index
+        self.arrivals: list[_Arrival] = []
+        self.occupancy: dict[int, OccupancyProcess] = {}
+
+
+# Sub-stream keys under the channel's SeedSequence: fading per pair, bit errors per direction,
+# foreign occupancy per receiver and RF channel.
+_FADING, _ERRORS, _OCCUPANCY = 0, 1, 2
+
+
+class RadioChannel:
+    """The air between attached radios (see the module docstring for the physics).
+
+    ``distance_m`` is the distance of every pair without an override (:meth:`set_distance`);
+    model parameters are given as keywords (names of :class:`ChannelModel` fields) or as a whole
+    ``model``.
+    """
+
+    def __init__(self, clock: VirtualClock, rng: Seed, *,
+                 distance_m: float = 100.0, model: ChannelModel | None = None,
+                 **parameters: float) -> None:
+        unknown = sorted(set(parameters) - set(MODEL_PARAMETERS))
+        if unknown:
+            raise ConfigError(unknown[0], parameters[unknown[0]],
+                              f"a channel model parameter: one of {', '.join(MODEL_PARAMETERS)}")
+        self.clock = clock
+        self.model = replace(model or ChannelModel(), **parameters)
+        self._seed = seed_sequence(rng)
+        self.distance_m = distance_m
+        self._nodes: list[_Node] = []
+        self._node_of: dict[int, _Node] = {}
+        self._pair_distance: dict[tuple[int, int], float] = {}
+        self._fading: dict[tuple[int, int], FadingProcess] = {}
+        self._errors: dict[tuple[int, int], UniformDraws] = {}
+        self._longest_ns = 0
+        self.stats = ChannelStats()
+
+    # -- configuration ----------------------------------------------------------------------------
+    @property
+    def distance_m(self) -> float:
+        """Distance of every pair of radios without an override, in metres."""
+        return self._distance_m
+
+    @distance_m.setter
+    def distance_m(self, value: float) -> None:
+        check_range("distance_m", value, 0.01, 1e6, "m")
+        self._distance_m = float(value)
+
+    def attach(self, radio: AirReceiver) -> None:
+        if id(radio) in self._node_of:
+            raise ConfigError("radio", radio, "a radio not yet attached to this channel")
+        node = _Node(radio, len(self._nodes))
+        self._nodes.append(node)
+        self._node_of[id(radio)] = node
+
+    def _node(self, radio: object, argument: str) -> _Node:
+        node = self._node_of.get(id(radio))
+        if node is None:
+            raise ConfigError(argument, radio, "a radio attached to this channel")
+        return node
+
+    @staticmethod
+    def _pair_key(a: _Node, b: _Node) -> tuple[int, int]:
+        return (a.index, b.index) if a.index < b.index else (b.index, a.index)
+
+    def set_distance(self, radio_a: AirReceiver, radio_b: AirReceiver,
+                     distance_m: float | None) -> None:
+        """Distance of one pair (``None``: back to the channel's ``distance_m``)."""
+        a, b = self._node(radio_a, "radio_a"), self._node(radio_b, "radio_b")
+        if a is b:
+            raise ConfigError("radio_b", radio_b, "a radio other than radio_a")
+        key = self._pair_key(a, b)
+        if distance_m is None:
+            self._pair_distance.pop(key, None)
+            return
+        check_range("distance_m", distance_m, 0.01, 1e6, "m")
+        self._pair_distance[key] = float(distance_m)
+
+    def distance_between(self, radio_a: AirReceiver, radio_b: AirReceiver) -> float:
+        key = self._pair_key(self._node(radio_a, "radio_a"), self._node(radio_b, "radio_b"))
+        return self._pair_distance.get(key, self._distance_m)
+
+    # -- random streams -----------------------------------------------------------------------
+    def _draws(self, *key: int) -> UniformDraws:
+        root = self._seed
+        return UniformDraws(np.random.SeedSequence(root.entropy,
+                                                   spawn_key=(*root.spawn_key, *key)))
+
+    def _fading_of(self, key: tuple[int, int], rf_channel: int) -> FadingProcess:
+        process = self._fading.get(key)
+        if process is None:
+            model = self.model
+            wavelength = wavelength_m(carrier_frequency_hz(rf_channel))
+            coherence_ns = coherence_time_s(model.relative_speed_m_s, wavelength) * 1e9
+            process = FadingProcess(model.rician_k_db, coherence_ns, self._draws(_FADING, *key))
+            self._fading[key] = process
+        return process
+
+    def _occupancy_of(self, node: _Node, rf_channel: int) -> OccupancyProcess:
+        process = node.occupancy.get(rf_channel)
+        if process is None:
+            model = self.model
+            process = OccupancyProcess(model.interference_duty, model.interference_burst_s * 1e9,
+                                       self._draws(_OCCUPANCY, node.index, rf_channel))
+            node.occupancy[rf_channel] = process
+        return process
+
+    # -- the air ------------------------------------------------------------------------------
+    def transmit(self, packet: AirPacket) -> None:
+        """Carry ``packet`` to every other attached radio; each receives it at ``packet.end_ns``."""
+        sender = self._node(packet.sender, "packet.sender")
+        if packet.data_rate_bps not in self.model.sensitivity_dbm:
+            raise ConfigError("packet.data_rate_bps", packet.data_rate_bps,
+                              f"one of {sorted(self.model.sensitivity_dbm)}")
+        if not 0 < packet.nbits <= 8 * len(packet.bits):
+            raise ConfigError("packet.nbits", packet.nbits,
+                              f"from 1 to 8 x len(bits) = {8 * len(packet.bits)}")
+        self.stats.transmissions += 1
+        self._longest_ns = max(self._longest_ns, packet.duration_ns)
+        model = self.model
+        due_ns = max(packet.end_ns, self.clock.now_ns)
+        for node in self._nodes:
+            if node is sender:
+                continue
+            key = self._pair_key(sender, node)
+            distance = self._pair_distance.get(key, self._distance_m)
+            gain = self._fading_of(key, packet.rf_channel).power_gain(packet.start_ns)
+            power = (model.mean_rx_power_dbm(packet.tx_power_dbm, distance, packet.rf_channel)
+                     + 10.0 * math.log10(max(gain, 1e-300)))
+            arrival = _Arrival(packet, sender, power)
+            node.arrivals.append(arrival)
+            self.clock.schedule_at(due_ns, self._deliver, node, arrival)
+
+    def _deliver(self, node: _Node, arrival: _Arrival) -> None:
+        packet = arrival.packet
+        forget_ns = self.clock.now_ns - self._longest_ns
+        node.arrivals = [a for a in node.arrivals if a.packet.end_ns > forget_ns]
+        errors = self._errors.get((arrival.sender.index, node.index))
+        if errors is None:
+            errors = self._draws(_ERRORS, arrival.sender.index, node.index)
+            self._errors[(arrival.sender.index, node.index)] = errors
+        total = 8 * len(packet.bits)
+        nbits = packet.nbits
+        mask = noise_error_mask(errors, nbits, total,
+                                self.model.bit_error_rate(arrival.power_dbm, packet.data_rate_bps))
+        spans = self._occupancy_of(node, packet.rf_channel).busy_spans(
+            packet.start_ns, packet.end_ns, forget_ns)
+        if spans:
+            self.stats.interference_hits += 1
+        capture_db = self.model.capture_ratio_db[packet.data_rate_bps]
+        collided = False
+        for other in node.arrivals:
+            rival = other.packet
+            if (other is arrival or other.sender is node or rival.rf_channel != packet.rf_channel
+                    or rival.end_ns <= packet.start_ns or rival.start_ns >= packet.end_ns):
+                continue
+            if arrival.power_dbm - other.power_dbm < capture_db:
+                spans.append((rival.start_ns, rival.end_ns))
+                collided = True
+        if collided:
+            self.stats.collisions += 1
+        bit_ns = 1e9 / packet.data_rate_bps
+        for span_start, span_end in spans:
+            mask = randomise_span(mask, errors, packet.start_ns + packet.preamble_bits * bit_ns,
+                                  bit_ns, nbits, total, span_start, span_end)
+        self.stats.deliveries += 1
+        bits = packet.bits
+        if mask:
+            self.stats.corrupted += 1
+            bits = (int.from_bytes(bits, "big") ^ mask).to_bytes(len(bits), "big")
+        node.radio.on_air(packet, bits, arrival.power_dbm)
+
+
+def noise_error_mask(draws: UniformDraws, nbits: int, total: int, ber: float) -> int:
+    """XOR mask of independent bit errors with probability ``ber`` over the first ``nbits`` of a
+    ``total``-bit big-endian word: the gaps between errors are geometric, so an error-free
+    packet costs one draw."""
+    if ber <= 0.0:
+        return 0
+    step = math.log1p(-ber)
+    mask = 0
+    i = -1
+    while True:
+        gap = math.log(draws.open_uniform()) / step
+        if gap >= nbits - i:
+            return mask
+        i += 1 + int(gap)
+        if i >= nbits:
+            return mask
+        mask |= 1 << (total - 1 - i)
+
+
+def randomise_span(mask: int, draws: UniformDraws, first_bit_ns: float, bit_ns: float,
+                   nbits: int, total: int, span_start: float, span_end: float) -> int:
+    """Make the bits whose centre falls in [span_start, span_end) fair coin tosses."""
+    lo = max(0, math.ceil((span_start - first_bit_ns) / bit_ns - 0.5))
+    hi = min(nbits, math.ceil((span_end - first_bit_ns) / bit_ns - 0.5))
+    if hi <= lo:
+        return mask
+    width = hi - lo
+    shift = total - hi
+    field_mask = ((1 << width) - 1) << shift
+    return (mask & ~field_mask) | (draws.bits(width) << shift)

@@ -1,0 +1,51 @@
+"""The tests' packet builder and CRC checker against the datasheet's test vectors (section 4.3)."""
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from .esb_bits import accepted, crc16_bits, esb_packet, pack_fields
+
+
+def _crc_of(address, payload, pcf=None):
+    fields = [(b, 8) for b in address]
+    if pcf is not None:
+        length, pid, no_ack = pcf
+        fields += [(length, 6), (pid, 2), (no_ack, 1)]
+    fields += [(b, 8) for b in payload]
+    return crc16_bits(*pack_fields(fields))
+
+
+@pytest.mark.parametrize(("address", "pcf", "payload", "crc"), [
+    ("C8C8C3", (0b110011, 0b10, 0), "0B030500", 0x2320),          # B (capture)
+    ("C8C8C4", (0b000100, 0b11, 1), "0B030500", 0x24E2),          # C (capture)
+    ("C8C8C4", None, "0B030502", 0x8542),                         # D (capture, ShockBurst)
+    ("406815", (0, 0, 0), "", 0x4820),                            # E (capture, empty ACK)
+    ("E7E7E7E7E7", (1, 0, 0), "00", 0xB6F5),                      # F
+    ("E7E7E7E7E7", (0, 0, 0), "", 0xD1E4),                        # G
+    ("0504030201", (3, 0b01, 0), "112233", 0x434A),               # H
+    ("0504030201", None, "112233", 0x5676),                       # I (ShockBurst)
+])
+def test_crc16_matches_the_datasheet_vectors(address, pcf, payload, crc):
+    assert _crc_of(bytes.fromhex(address), bytes.fromhex(payload), pcf) == crc
+
+
+def test_packet_layout():
+    bits, nbits = esb_packet(bytes.fromhex("0504030201"), bytes.fromhex("112233"), pid=1)
+    assert nbits == 8 * (5 + 3 + 2) + 9
+    assert bits[:5] == bytes.fromhex("0504030201")
+    assert (int.from_bytes(bits, "big") >> (8 * len(bits) - nbits)) & 0xFFFF == 0x434A
+
+
+@given(st.binary(max_size=32), st.integers(0, 3), st.booleans())
+def test_a_packet_passes_and_any_burst_of_up_to_16_errors_fails(payload, pid, no_ack):
+    address = bytes.fromhex("3443101001")
+    bits, nbits = esb_packet(address, payload, pid, no_ack)
+    assert accepted(bits, nbits, address)
+    total = 8 * len(bits)
+    value = int.from_bytes(bits, "big")
+    for start in range(0, nbits - 16, 7):
+        for burst in (0b1, 0b101, 0xFFFF):  # CRC-16 detects every burst of length <= 16
+            width = burst.bit_length()
+            flipped = value ^ (burst << (total - start - width))
+            assert not accepted(flipped.to_bytes(len(bits), "big"), nbits, address)
