@@ -25,23 +25,32 @@ from .draws import UniformDraws
 class OccupancyProcess:
     """Busy spans of one RF channel at one receiver, generated lazily along virtual time (ns)."""
 
-    __slots__ = ("_busy", "_busy_mean_ns", "_draws", "_horizon_ns", "_idle_mean_ns", "_spans")
+    __slots__ = ("_busy", "_busy_mean_ns", "_draws", "_duty", "_horizon_ns", "_idle_mean_ns",
+                 "_rate_per_ns", "_spans")
 
     def __init__(self, duty: float, burst_ns: float, draws: UniformDraws) -> None:
         self._draws = draws
+        self._duty = duty
         self._busy_mean_ns = burst_ns
         self._idle_mean_ns = burst_ns * (1.0 - duty) / duty if duty > 0.0 else math.inf
+        self._rate_per_ns = 1.0 / (burst_ns * (1.0 - duty))
         self._spans: deque[tuple[float, float]] = deque()
         self._horizon_ns = 0.0
         self._busy = duty > 0.0 and draws.uniform() < duty
+
+    def _jump(self, time_ns: float) -> None:
+        """Move the horizon to ``time_ns`` without generating the spans in between: the state
+        there is drawn from the chain's transition probability, P(busy) = u + (s - u) e^(-r t),
+        and the durations are memoryless, so what follows is exact."""
+        decay = math.exp(-(time_ns - self._horizon_ns) * self._rate_per_ns)
+        p_busy = self._duty + ((1.0 if self._busy else 0.0) - self._duty) * decay
+        self._busy = self._draws.uniform() < p_busy
+        self._horizon_ns = time_ns
 
     def _extend(self, until_ns: float) -> None:
         draws = self._draws
         while self._horizon_ns <= until_ns:
             mean = self._busy_mean_ns if self._busy else self._idle_mean_ns
-            if mean == math.inf:
-                self._horizon_ns = math.inf
-                return
             end = self._horizon_ns - mean * math.log(draws.open_uniform())
             if self._busy:
                 self._spans.append((self._horizon_ns, end))
@@ -51,7 +60,12 @@ class OccupancyProcess:
     def busy_spans(self, start_ns: float, end_ns: float,
                    forget_before_ns: float) -> list[tuple[float, float]]:
         """Busy spans overlapping [start_ns, end_ns]; spans ended before ``forget_before_ns``
-        are discarded (no later question will reach back that far)."""
+        are discarded (no later question will reach back that far), and the process is not
+        generated over a silence before that time."""
+        if self._idle_mean_ns == math.inf:
+            return []
+        if forget_before_ns > self._horizon_ns:
+            self._jump(forget_before_ns)
         self._extend(end_ns)
         spans = self._spans
         while spans and spans[0][1] < forget_before_ns:

@@ -66,3 +66,17 @@ def test_channel_interference_loss_matches_the_survival_formula():
     sigma = math.sqrt(expected * (1 - expected) / packets)
     assert 1 - ok / packets == pytest.approx(expected, abs=3.3 * sigma)
     assert channel.stats.interference_hits >= packets - ok
+
+
+def test_a_long_silence_is_skipped_with_the_right_state_after_it():
+    # 1 us bursts half the time, queried once a second: generating every burst of the 4000 s
+    # would take 2e9 steps.
+    duty, burst_ns, gap_ns = 0.5, 1_000.0, 1e9
+    process = _process(duty, burst_ns, seed=8)
+    busy = 0
+    checks = 4000
+    for k in range(1, checks + 1):
+        t = k * gap_ns
+        busy += bool(process.busy_spans(t, t + 1.0, t))
+    p = duty + (1 - duty) * (1 - math.exp(-1.0 / (burst_ns * duty)))
+    assert busy / checks == pytest.approx(p, abs=3.3 * math.sqrt(p * (1 - p) / checks))
