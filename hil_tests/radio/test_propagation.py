@@ -25,7 +25,8 @@ def test_carrier_is_2400_plus_rf_ch_megahertz():
 
 
 @pytest.mark.parametrize(("distance_m", "loss_db"),
-                         [(1, 40.2), (50, 74.2), (100, 80.2), (200, 86.2), (300, 89.7), (400, 92.2)])
+                         [(1, 40.2), (50, 74.2), (100, 80.2), (200, 86.2), (300, 89.7),
+                          (400, 92.2)])
 def test_free_space_loss_matches_the_timing_notes_table(distance_m, loss_db):
     # Timing-notes section 3.3, FSPL at 2.44 GHz.
     assert free_space_loss_db(distance_m, F_2440) == pytest.approx(loss_db, abs=0.05)
