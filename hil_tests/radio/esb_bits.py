@@ -57,3 +57,10 @@ def esb_packet(address: bytes, payload: bytes, pid: int = 0, no_ack: bool = Fals
 def accepted(bits: bytes, nbits: int, address: bytes) -> bool:
     """What the receiver checks: its address matches and the CRC residue is zero."""
     return bits[:len(address)] == address and crc16_bits(bits, nbits) == 0
+
+
+def payload_of(bits: bytes, address_bytes: int, payload_bytes: int) -> bytes:
+    """The payload of an ESB packet: it starts after the address and the 9-bit PCF."""
+    start = 8 * address_bytes + 9
+    value = int.from_bytes(bits, "big") >> (8 * len(bits) - start - 8 * payload_bytes)
+    return (value & ((1 << (8 * payload_bytes)) - 1)).to_bytes(payload_bytes, "big")

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from .esb_bits import accepted, crc16_bits, esb_packet, pack_fields
+from .esb_bits import accepted, crc16_bits, esb_packet, pack_fields, payload_of
 
 
 def _crc_of(address, payload, pcf=None):
@@ -35,6 +35,7 @@ def test_packet_layout():
     assert nbits == 8 * (5 + 3 + 2) + 9
     assert bits[:5] == bytes.fromhex("0504030201")
     assert (int.from_bytes(bits, "big") >> (8 * len(bits) - nbits)) & 0xFFFF == 0x434A
+    assert payload_of(bits, 5, 3) == bytes.fromhex("112233")
 
 
 @given(st.binary(max_size=32), st.integers(0, 3), st.booleans())
