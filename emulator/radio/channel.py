@@ -313,7 +313,7 @@ class RadioChannel:
         collided = False
         for other in node.arrivals:
             rival = other.packet
-            if (other is arrival or other.sender is node or rival.rf_channel != packet.rf_channel
+            if (other is arrival or rival.rf_channel != packet.rf_channel
                     or rival.end_ns <= packet.start_ns or rival.start_ns >= packet.end_ns):
                 continue
             if arrival.power_dbm - other.power_dbm < capture_db:
