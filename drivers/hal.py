@@ -43,6 +43,15 @@ class GPIOLine(Protocol):
 
 
 @runtime_checkable
+class SerialPort(Protocol):
+    """A UART: ``write`` queues bytes for transmission; ``read`` returns what has arrived."""
+
+    def write(self, data: bytes) -> int: ...
+
+    def read(self, size: int = -1) -> bytes: ...
+
+
+@runtime_checkable
 class Delay(Protocol):
     """Busy-wait delays, as the firmware's ``delay_us``."""
 

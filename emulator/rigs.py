@@ -16,7 +16,8 @@ from .chips.hmc5883l import HMC5883L
 from .clock import VirtualClock
 from .errors import MisuseLog
 from .i2c import I2CTiming
-from .seeds import check_seed, component_rng
+from .radio.channel import RadioChannel
+from .seeds import check_seed, component_rng, component_seed
 from .uart import UART, UARTFormat
 from .world import Earth, Mount, World
 
@@ -41,7 +42,7 @@ class Rig:
     ground: Board
     pc_port: UART
     misuse: MisuseLog
-    channel: object | None = None
+    channel: RadioChannel
     chips: dict[str, object] = field(default_factory=dict)
 
 
@@ -57,7 +58,8 @@ SETTLED_NS = -10**9  # "powered on a second ago": every start-up time has passed
 
 def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
               earth: Earth | None = None, mount: Mount | None = None, ideal: bool = False,
-              settled: bool = True, warn_misuse: bool = False) -> Rig:
+              settled: bool = True, distance_m: float = 100.0,
+              warn_misuse: bool = False) -> Rig:
     """The paper's bench, chips aligned with the body frame (X right, Y forward, Z up).
 
     ``mount`` places the sensor board on the airframe (default aligned); ``ideal`` builds the
@@ -76,7 +78,8 @@ def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
     ground_uart = ground.add_uart(1, PAPER_UART)
     pc_port = UART(clock, "pc", PAPER_UART, misuse=misuse)
     ground_uart.connect(pc_port)
-    rig = Rig(seed, clock, world, uav, ground, pc_port, misuse)
+    channel = RadioChannel(clock, component_seed(seed, "radio"), distance_m=distance_m)
+    rig = Rig(seed, clock, world, uav, ground, pc_port, misuse, channel)
     power_on_ns = SETTLED_NS if settled else 0
     bus = uav.i2c(1)
 

@@ -20,8 +20,12 @@ def check_seed(seed: int) -> int:
     return seed
 
 
+def component_seed(seed: int, name: str) -> np.random.SeedSequence:
+    """The seed sequence of component ``name`` in a rig seeded with ``seed``."""
+    check_seed(seed)
+    return np.random.SeedSequence(seed, spawn_key=(zlib.crc32(name.encode()),))
+
+
 def component_rng(seed: int, name: str) -> np.random.Generator:
     """The random generator of component ``name`` in a rig seeded with ``seed``."""
-    check_seed(seed)
-    sequence = np.random.SeedSequence(seed, spawn_key=(zlib.crc32(name.encode()),))
-    return np.random.default_rng(sequence)
+    return np.random.default_rng(component_seed(seed, name))

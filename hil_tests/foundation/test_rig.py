@@ -38,3 +38,10 @@ def test_paper_rig_answers_smbus_calls_like_the_gy80():
     rig = paper_rig()
     bus = rig.uav.smbus(1)
     assert bytes(bus.read_i2c_block_data(0x1E, 0x0A, 3)) == b"H43"  # HMC5883L identification
+
+
+def test_radio_channel_distance_is_settable():
+    rig = paper_rig(distance_m=150.0)
+    assert rig.channel.distance_m == 150.0
+    rig.channel.distance_m = 200.0
+    assert rig.channel.distance_m == 200.0
