@@ -1,7 +1,7 @@
 """The HAL on Linux: the same drivers on a Raspberry Pi, against real chips.
 
-``smbus2`` and ``spidev`` are imported only when a Linux bus is opened, so nothing here is
-needed to use the emulator. Each class satisfies one protocol of :mod:`drivers.hal`.
+``smbus2``, ``spidev`` and ``gpiod`` are imported only when a Linux bus or line is opened, so
+nothing here is needed to use the emulator. Each class satisfies one protocol of :mod:`drivers.hal`.
 """
 
 from __future__ import annotations
@@ -64,29 +64,43 @@ class LinuxSPI:
 
 
 class LinuxGPIO:
-    """``GPIOLine`` over the GPIO character device with libgpiod's Python binding (v2 API)."""
+    """``GPIOLine`` over the GPIO character device with libgpiod's Python binding (v2 API).
+
+    ``chip`` is the character device (``/dev/gpiochip0`` on a Raspberry Pi), ``line`` the line
+    offset (the BCM GPIO number there). An output starts at ``initial``. libgpiod reports and
+    takes levels as ``gpiod.line.Value`` members, a plain ``Enum``; this class maps them to the
+    HAL's 0 and 1.
+    """
 
     def __init__(self, chip: str, line: int, direction: str = "in", consumer: str = "uavhil",
-                 request: Any = None) -> None:
+                 request: Any = None, initial: int = 0) -> None:
+        if direction not in ("in", "out"):
+            raise ValueError(f"direction={direction!r} is not allowed: 'in' or 'out'")
+        gpiod = _require("gpiod", "gpiod")
+        self._active = gpiod.line.Value.ACTIVE
+        self._inactive = gpiod.line.Value.INACTIVE
         self._line = line
         if request is None:
-            gpiod = _require("gpiod", "gpiod")
-            value_dir = (gpiod.line.Direction.OUTPUT if direction == "out"
-                         else gpiod.line.Direction.INPUT)
-            request = gpiod.request_lines(
-                chip, consumer=consumer,
-                config={line: gpiod.LineSettings(direction=value_dir)})
+            settings = (gpiod.LineSettings(direction=gpiod.line.Direction.OUTPUT,
+                                           output_value=self._level(initial))
+                        if direction == "out" else
+                        gpiod.LineSettings(direction=gpiod.line.Direction.INPUT))
+            request = gpiod.request_lines(chip, consumer=consumer, config={line: settings})
         self._request = request
+
+    def _level(self, level: int) -> Any:
+        return self._active if level else self._inactive
 
     @property
     def value(self) -> int:
-        return 1 if int(self._request.get_value(self._line)) else 0
+        return 1 if self._request.get_value(self._line) == self._active else 0
 
     @value.setter
     def value(self, level: int) -> None:
-        gpiod = _require("gpiod", "gpiod")
-        self._request.set_value(self._line, gpiod.line.Value.ACTIVE if level
-                                else gpiod.line.Value.INACTIVE)
+        self._request.set_value(self._line, self._level(level))
+
+    def close(self) -> None:
+        self._request.release()
 
 
 class LinuxTime:
