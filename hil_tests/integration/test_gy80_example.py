@@ -74,7 +74,8 @@ def equip(rig) -> dict[str, object]:
     placed: dict[str, object] = {}
     for address, (module, name, fake, quantity) in SENSORS.items():
         if address in bus.devices:
-            placed[name] = ("rig", bus.devices[address])
+            device = bus.devices[address]
+            placed[name] = ("rig", getattr(device, "chip", device))
             continue
         cls = chip_class(module, name)
         if cls is None:
