@@ -130,6 +130,8 @@ class AttitudeCANPublisher:
             raise ConfigError("mag_sensor_id", mag_sensor_id, "an integer from 0 to 255")
         if not isinstance(start_ns, int) or start_ns < 0:
             raise ConfigError("start_ns", start_ns, "a virtual time >= 0 in integer ns")
+        if not isinstance(send_timeout_s, int | float) or not send_timeout_s >= 0:
+            raise ConfigError("send_timeout_s", send_timeout_s, "a time >= 0 in seconds")
         dronecan = load_dronecan()
         self._transport = dronecan.transport
         ahrs = dronecan.uavcan.equipment.ahrs

@@ -233,6 +233,7 @@ def test_send_failures_are_counted_and_warned_once():
     ({"node_id": 0}, "node_id"), ({"node_id": 128}, "node_id"), ({"node_id": True}, "node_id"),
     ({"mag_sensor_id": 256}, "mag_sensor_id"), ({"priority": 32}, "priority"),
     ({"status_priority": -1}, "status_priority"), ({"start_ns": -1}, "start_ns"),
+    ({"send_timeout_s": -0.1}, "send_timeout_s"),
 ])
 def test_bad_configuration_is_refused(buses, kwargs, argument):
     with pytest.raises(ConfigError, match=f"^{argument}="):
