@@ -6,6 +6,8 @@ import sys
 
 import can
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from emulator.errors import ConfigError
 from emulator.rotation import from_euler
@@ -260,3 +262,33 @@ def test_without_dronecan_the_error_names_the_extra(buses, monkeypatch):
     monkeypatch.setitem(sys.modules, "dronecan", None)
     with pytest.raises(ImportError, match=r"'dronecan'.*'can' extra.*uav-hil\[can\]"):
         AttitudeCANPublisher(buses[0])
+
+
+component = st.floats(-1.0, 1.0, allow_nan=False)
+vector = st.tuples(*[st.floats(-60.0, 60.0, allow_nan=False)] * 3)
+
+
+@given(st.tuples(component, component, component, component).filter(
+    lambda q: sum(c * c for c in q) > 1e-2), vector, vector, vector)
+def test_any_frame_set_decodes_back_within_float16_rounding(q, rate, accel, mag):
+    channel = f"uavhil-test-{next(_channels)}"
+    tx = open_can_bus(f"virtual:{channel}")
+    rx = can.Bus(interface="virtual", channel=channel)
+    try:
+        AttitudeCANPublisher(tx).publish(123_456_789, q, rate, accel, mag)
+        decoded = decode(drain(rx))
+    finally:
+        tx.shutdown()
+        rx.shutdown()
+    assert [name for _, _, name, _ in decoded] == [SOLUTION, RAW_IMU, MAG, NODE_STATUS]
+    (_, _, _, solution), (_, _, _, raw), (_, _, _, field), _ = decoded
+    n = math.sqrt(sum(c * c for c in q))
+    w, x, y, z = (c / n for c in q)
+    sign = 1.0 if w >= 0 else -1.0
+    expected = (sign * w, sign * y, sign * x, -sign * z)
+    assert all(abs(g - e) <= FLOAT16_HALF_ULP_BELOW_1
+               for g, e in zip(wxyz(solution), expected, strict=True))
+    for got, sent in ((raw.rate_gyro_latest, rate), (raw.accelerometer_latest, accel),
+                      (field.magnetic_field_ga, mag)):
+        frd = (sent[1], sent[0], -sent[2])
+        assert all(f16_close(float(g), e) for g, e in zip(got, frd, strict=True))
