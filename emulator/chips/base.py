@@ -69,6 +69,31 @@ class NoiseStream:
         b = self._buf
         return b[i], b[i + 1], b[i + 2]
 
+    def skip3(self, count: int) -> None:
+        """Advance the stream exactly as ``count`` calls of :meth:`next3` would.
+
+        A lazy chip that does not compute samples nobody can observe skips their noise this
+        way, so every later sample gets the same noise however often the chip was synced.
+        """
+        if count <= 0:
+            return
+        i = self._i
+        available = (len(self._buf) - i) // 3
+        if count <= available:
+            self._i = i + 3 * count
+            return
+        per_block = self._block // 3
+        full, rest = divmod(count - available, per_block)
+        if rest == 0:
+            full, rest = full - 1, per_block
+        discard = full * self._block
+        while discard:
+            chunk = min(discard, 1 << 20)
+            self._rng.standard_normal(chunk)
+            discard -= chunk
+        self._buf = self._rng.standard_normal(self._block).tolist()
+        self._i = 3 * rest
+
 
 class RegisterChip:
     """Base of the emulated chips: a declared register map, a clock, misuse reports."""
