@@ -616,6 +616,9 @@ class ADXL345(SensorChip):
         elif not was_measuring:
             self._configure_detector()
             self._detector.restart()
+            # The output filter starts afresh: a self-test force already set is fully in.
+            on = self.regs.values[DATA_FORMAT] & SELF_TEST
+            self._self_test_level = SELF_TEST_SETTLE_SAMPLES if on else 0
             self._start_sampling(now, turn_on=True)
         elif asleep != was_asleep:
             self._start_sampling(now, turn_on=not asleep)
