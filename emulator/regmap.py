@@ -101,11 +101,25 @@ class RegisterMap:
     def addr(self, name: str) -> int:
         return self[name].addr
 
-    def markdown_table(self) -> str:
-        """The map as a Markdown table (address, name, access, reset, writable, section)."""
+    def markdown_table(self, collapse_reserved: bool = False) -> str:
+        """The map as a Markdown table (address, name, access, reset, writable, section).
+
+        ``collapse_reserved`` shows each run of consecutive reserved registers as one row.
+        """
         rows = ["| addr | name | access | reset | writable | W1C | clear on read | section |",
                 "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-        for r in self.registers:
+        registers = list(self.registers)
+        while registers:
+            r = registers.pop(0)
+            if collapse_reserved and r.access is Access.RSVD:
+                last = r
+                while (registers and registers[0].access is Access.RSVD
+                       and registers[0].addr == last.addr + last.width):
+                    last = registers.pop(0)
+                if last is not r:
+                    rows.append(f"| 0x{r.addr:02X}-0x{last.addr:02X} | reserved | "
+                                f"{r.access.value} | - | - | - | - | {r.section} |")
+                    continue
             digits = 2 * r.width
             rows.append(
                 f"| 0x{r.addr:02X} | {r.name} | {r.access.value} | 0x{r.reset:0{digits}X} | "
