@@ -63,6 +63,9 @@ from .adxl345_map import (
     LINK,
     LOW_POWER,
     MEASURE,
+    OFSX,
+    OFSY,
+    OFSZ,
     OVERRUN,
     POWER_CTL,
     RANGE_MASK,
@@ -95,7 +98,7 @@ from .adxl345_physics import (
     noise_lsb,
 )
 from .adxl345_spi import ADXL345SPIPort
-from .base import ChannelSpec, I2CRegisterPort, NoiseStream, SensorChip
+from .base import ChannelSpec, I2CRegisterPort, InputSource, NoiseStream, SensorChip, Vector
 
 Counts = tuple[int, int, int]
 
@@ -170,15 +173,14 @@ class ADXL345(SensorChip):
         self._next_sample_ns: int | None = None
         self._next_tick_ns: int | None = None
         self._self_test_level = 0
-        self._ofs = [0, 0, 0]
+        self._ofs = (0, 0, 0)
         self._pins: dict[str, Pin | None] = dict.fromkeys(self.PINS)
         self._wake: Event | None = None
-        self._transform_temp_c: float | None = None
         self._detector = MotionDetector(DetectionConfig.from_registers(self.regs.values))
         self._update_rate()
         self._period_ns = period_ns(self._rate_code)
         self._update_format()
-        self._update_transform()
+        self._build_sampler()
 
     # -- identity and wiring --------------------------------------------------------------------
     @property
@@ -224,22 +226,25 @@ class ADXL345(SensorChip):
         self.format = OutputFormat.from_registers(self.regs.values[DATA_FORMAT], self._rate_code)
         self._encode = self.format.encoder()
 
-    def _update_transform(self) -> None:
-        """Counts per m/s^2 (sensitivity, cross-axis), offset and self-test in counts at T."""
-        e = self.errors
-        dt = self.temperature_c - 25.0
-        sens = [e.sensitivity_lsb_per_g[i] * (1.0 + e.sensitivity_tempco_per_c[i] * dt)
-                for i in range(3)]
-        m = []
-        for i in range(3):
-            for j in range(3):
-                coupling = 1.0 if i == j else e.cross_axis[i][j]
-                m.append(sens[i] * coupling / STANDARD_GRAVITY)
-        self._m = tuple(m)
-        self._bias = tuple(sens[i] * (e.zero_g_offset_g[i] + e.offset_tempco_g_per_c[i] * dt)
-                           for i in range(3))
-        self._self_test = tuple(sens[i] * e.self_test_g[i] for i in range(3))
-        self._transform_temp_c = self.temperature_c
+    @property
+    def temperature_c(self) -> float:
+        """Die temperature in degC; offset and sensitivity follow their drawn tempcos."""
+        return self._temperature_c
+
+    @temperature_c.setter
+    def temperature_c(self, value: float) -> None:
+        check_range("temperature_c", value, -40.0, 85.0, "degC")
+        self._temperature_c = float(value)
+        if hasattr(self, "errors"):
+            self._build_sampler()
+
+    def connect_input(self, source: InputSource) -> None:
+        super().connect_input(source)
+        self._build_sampler()
+
+    def set_constant_input(self, value: Vector) -> None:
+        super().set_constant_input(value)
+        self._build_sampler()
 
     def _sample_period_ns(self) -> int:
         if self._asleep():
@@ -250,37 +255,54 @@ class ADXL345(SensorChip):
         return self._auto_asleep or bool(self.regs.values[POWER_CTL] & SLEEP)
 
     # -- the sample pipeline (section 3.8) ------------------------------------------------------
-    def _counts(self, t_ns: int, self_test_level: int, noise: NoiseStream,
-                sigma: tuple[float, float]) -> Counts:
-        """Internal counts of one sample: 13-bit quantised and saturated, OFSx added."""
-        if self.temperature_c != self._transform_temp_c:
-            self._update_transform()
-        fx, fy, fz = self._source(t_ns)
-        m = self._m
-        b = self._bias
-        x = m[0] * fx + m[1] * fy + m[2] * fz + b[0]
-        y = m[3] * fx + m[4] * fy + m[5] * fz + b[1]
-        z = m[6] * fx + m[7] * fy + m[8] * fz + b[2]
-        if self_test_level:
-            st = self._self_test
-            f = self_test_level / SELF_TEST_SETTLE_SAMPLES
-            x += f * st[0]
-            y += f * st[1]
-            z += f * st[2]
-        if not self.ideal:
-            nx, ny, nz = noise.next3()
-            sxy, sz = sigma
-            x += sxy * nx
-            y += sxy * ny
-            z += sz * nz
-        cx = math.floor(x + 0.5)
-        cy = math.floor(y + 0.5)
-        cz = math.floor(z + 0.5)
-        cx = NATIVE_MIN if cx < NATIVE_MIN else NATIVE_MAX if cx > NATIVE_MAX else cx
-        cy = NATIVE_MIN if cy < NATIVE_MIN else NATIVE_MAX if cy > NATIVE_MAX else cy
-        cz = NATIVE_MIN if cz < NATIVE_MIN else NATIVE_MAX if cz > NATIVE_MAX else cz
-        o = self._ofs
-        return cx + o[0], cy + o[1], cz + o[2]
+    def _build_sampler(self) -> None:
+        """Make ``self._counts(t_ns, self_test_level, noise, sigma)`` for the part as it is now.
+
+        Counts per m/s^2 (sensitivity and cross-axis at the temperature), zero-g offset and
+        self-test force in counts, and the OFSx registers are bound into one function: one
+        sample is then input -> counts -> noise -> 13-bit round and saturate -> + 4 * OFSx.
+        """
+        e = self.errors
+        dt = self._temperature_c - 25.0
+        sens = [e.sensitivity_lsb_per_g[i] * (1.0 + e.sensitivity_tempco_per_c[i] * dt)
+                for i in range(3)]
+        m0, m1, m2, m3, m4, m5, m6, m7, m8 = (
+            sens[i] * (1.0 if i == j else e.cross_axis[i][j]) / STANDARD_GRAVITY
+            for i in range(3) for j in range(3))
+        b0, b1, b2 = (sens[i] * (e.zero_g_offset_g[i] + e.offset_tempco_g_per_c[i] * dt)
+                      for i in range(3))
+        s0, s1, s2 = (sens[i] * e.self_test_g[i] / SELF_TEST_SETTLE_SAMPLES for i in range(3))
+        o0, o1, o2 = self._ofs
+        source = self._source
+        noisy = not self.ideal
+        floor = math.floor
+        lo, hi = NATIVE_MIN, NATIVE_MAX
+
+        def counts(t_ns: int, self_test_level: int, noise: NoiseStream,
+                   sigma: tuple[float, float]) -> Counts:
+            fx, fy, fz = source(t_ns)
+            x = m0 * fx + m1 * fy + m2 * fz + b0
+            y = m3 * fx + m4 * fy + m5 * fz + b1
+            z = m6 * fx + m7 * fy + m8 * fz + b2
+            if self_test_level:
+                x += self_test_level * s0
+                y += self_test_level * s1
+                z += self_test_level * s2
+            if noisy:
+                nx, ny, nz = noise.next3()
+                sxy, sz = sigma
+                x += sxy * nx
+                y += sxy * ny
+                z += sz * nz
+            cx = floor(x + 0.5)
+            cy = floor(y + 0.5)
+            cz = floor(z + 0.5)
+            cx = lo if cx < lo else hi if cx > hi else cx
+            cy = lo if cy < lo else hi if cy > hi else cy
+            cz = lo if cz < lo else hi if cz > hi else cz
+            return cx + o0, cy + o1, cz + o2
+
+        self._counts = counts
 
     def _self_test_level_after(self, samples: int) -> int:
         """Self-test ramp position after ``samples`` more output samples."""
@@ -307,7 +329,10 @@ class ADXL345(SensorChip):
                 break
             tick = self._next_tick_ns
             if tick is None and not self._needs_each_sample():
-                if nxt <= t1_ns:
+                if nxt + self._period_ns > t1_ns:
+                    self._output_sample(nxt)
+                    self._refresh_status()
+                else:
                     self._batch((t1_ns - nxt) // self._period_ns + 1)
                 break
             t = nxt if tick is None or nxt < tick else tick
@@ -363,10 +388,12 @@ class ADXL345(SensorChip):
 
     def _output_sample(self, t: int) -> None:
         """One output sample with everything evaluated on it."""
-        self._self_test_level = self._self_test_level_after(1)
-        asleep = self._asleep()
-        c = self._counts(t, self._self_test_level, self.noise,
-                         self._sigma_sleep if asleep else self._sigma_output)
+        values = self.regs.values
+        level = self._self_test_level
+        if level or values[DATA_FORMAT] & SELF_TEST:
+            level = self._self_test_level = self._self_test_level_after(1)
+        asleep = self._auto_asleep or values[POWER_CTL] & SLEEP
+        c = self._counts(t, level, self.noise, self._sigma_sleep if asleep else self._sigma_output)
         data = self._encode(*c)
         self._next_sample_ns = t + self._period_ns
         detector = self._detector
@@ -384,16 +411,19 @@ class ADXL345(SensorChip):
             self._show(data)
         else:
             fifo.push(data)
-            self._show(fifo.head())
+            head = fifo.entries[0]
+            if head is not self._data:
+                self._show(head)
+        if not detector.looks_for_inactivity:
+            return
         bits = detector.output_sample(t, c)
         if bits:
             self._latch(bits)
-            values = self.regs.values
             auto = (values[POWER_CTL] & (LINK | AUTO_SLEEP)) == LINK | AUTO_SLEEP
             # An uncleared activity interrupt keeps the part awake (section 4.6).
             if auto and detector.config.link and not values[INT_SOURCE] & ACTIVITY:
                 self._set_auto_asleep(True, t)
-        self._update_ticking(t)
+            self._update_ticking(t)
 
     def _tick(self, t: int) -> None:
         """One undecimated sample for activity, free fall and tap."""
@@ -480,6 +510,8 @@ class ADXL345(SensorChip):
     def _schedule_wake(self) -> None:
         """With edge listeners on a pin, wake on the clock at the next sample instant."""
         pins = self._pins
+        if self._wake is None and pins["INT1"] is None and pins["INT2"] is None:
+            return
         listening = any(p is not None and p.has_listeners for p in pins.values())
         nxt = self._next_sample_ns
         tick = self._next_tick_ns
@@ -570,14 +602,22 @@ class ADXL345(SensorChip):
         self.write_block(addr, bytes([value & 0xFF]), False)
 
     # -- side effects of writes -----------------------------------------------------------------
+
+
+
     def on_write_ofsx(self, old: int, new: int) -> None:
-        self._ofs[0] = OFFSET_COUNTS_PER_LSB * _signed8(new)
+        self._update_offsets()
 
     def on_write_ofsy(self, old: int, new: int) -> None:
-        self._ofs[1] = OFFSET_COUNTS_PER_LSB * _signed8(new)
+        self._update_offsets()
 
     def on_write_ofsz(self, old: int, new: int) -> None:
-        self._ofs[2] = OFFSET_COUNTS_PER_LSB * _signed8(new)
+        self._update_offsets()
+
+    def _update_offsets(self) -> None:
+        values = self.regs.values
+        self._ofs = tuple(OFFSET_COUNTS_PER_LSB * _signed8(values[a]) for a in (OFSX, OFSY, OFSZ))
+        self._build_sampler()
 
     def on_write_bw_rate(self, old: int, new: int) -> None:
         self._update_rate()
