@@ -158,8 +158,8 @@ class ADXL345(SensorChip):
         self.unused_bits = unused_bits
         self.log_reserved_reads = bool(log_reserved_reads)
         errors_rng, output_rng, internal_rng = self.rng.spawn(3)
-        self.errors: ADXL345Errors = (ideal_errors(self.supply_v) if ideal
-                                      else draw_errors(errors_rng, self.supply_v))
+        self._errors = (ideal_errors(self.supply_v) if ideal
+                        else draw_errors(errors_rng, self.supply_v))
         self.noise = NoiseStream(output_rng)
         self._internal_noise = NoiseStream(internal_rng)
         self._reserved = [reg is None or reg.access is Access.RSVD
@@ -227,6 +227,18 @@ class ADXL345(SensorChip):
         self._encode = self.format.encoder()
 
     @property
+    def errors(self) -> ADXL345Errors:
+        """This part's drawn parameters (replace them to model a particular or faulty part)."""
+        return self._errors
+
+    @errors.setter
+    def errors(self, errors: ADXL345Errors) -> None:
+        if not isinstance(errors, ADXL345Errors):
+            raise ConfigError("errors", errors, "an ADXL345Errors instance")
+        self._errors = errors
+        self._build_sampler()
+
+    @property
     def temperature_c(self) -> float:
         """Die temperature in degC; offset and sensitivity follow their drawn tempcos."""
         return self._temperature_c
@@ -235,7 +247,7 @@ class ADXL345(SensorChip):
     def temperature_c(self, value: float) -> None:
         check_range("temperature_c", value, -40.0, 85.0, "degC")
         self._temperature_c = float(value)
-        if hasattr(self, "errors"):
+        if hasattr(self, "_errors"):
             self._build_sampler()
 
     def connect_input(self, source: InputSource) -> None:
@@ -262,7 +274,7 @@ class ADXL345(SensorChip):
         self-test force in counts, and the OFSx registers are bound into one function: one
         sample is then input -> counts -> noise -> 13-bit round and saturate -> + 4 * OFSx.
         """
-        e = self.errors
+        e = self._errors
         dt = self._temperature_c - 25.0
         sens = [e.sensitivity_lsb_per_g[i] * (1.0 + e.sensitivity_tempco_per_c[i] * dt)
                 for i in range(3)]
