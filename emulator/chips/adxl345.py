@@ -105,8 +105,8 @@ Counts = tuple[int, int, int]
 TURN_ON_NS = 1_100_000  # first sample tau + 1.1 ms after measuring starts (section 4.2)
 TICK_NS = FASTEST_PERIOD_NS  # undecimated evaluation of activity / free fall / tap: 3200 Hz
 SELF_TEST_SETTLE_SAMPLES = 4  # output settles about 4 tau after SELF_TEST toggles (section 4.2)
-INTERNAL_NOISE_CODE = 0xF  # undecimated data carry the noise of the full 1600 Hz bandwidth
-SLEEP_NOISE_CODE = 0x3  # sleep samples (8..1 Hz) carry the noise of the low rates
+INTERNAL_NOISE = noise_lsb(0xF, False)  # undecimated data: the noise of the 1600 Hz bandwidth
+SLEEP_NOISE = noise_lsb(0x3, False)  # sleep samples (8..1 Hz): the noise of the low rates
 
 _DETECTION_REGISTERS = frozenset({THRESH_TAP, DUR, LATENT, WINDOW, THRESH_ACT, THRESH_INACT,
                                   TIME_INACT, ACT_INACT_CTL, THRESH_FF, TIME_FF, TAP_AXES,
@@ -217,10 +217,7 @@ class ADXL345(SensorChip):
         bw = self.regs.values[BW_RATE]
         self._rate_code = bw & RATE_MASK
         self._low_power = bool(bw & LOW_POWER)
-        xy, z = noise_lsb(self._rate_code, self._low_power)
-        self._sigma_output = (xy, z)
-        self._sigma_internal = noise_lsb(INTERNAL_NOISE_CODE, False)
-        self._sigma_sleep = noise_lsb(SLEEP_NOISE_CODE, False)
+        self._sigma_output = noise_lsb(self._rate_code, self._low_power)
 
     def _update_format(self) -> None:
         self.format = OutputFormat.from_registers(self.regs.values[DATA_FORMAT], self._rate_code)
@@ -235,6 +232,7 @@ class ADXL345(SensorChip):
     def errors(self, errors: ADXL345Errors) -> None:
         if not isinstance(errors, ADXL345Errors):
             raise ConfigError("errors", errors, "an ADXL345Errors instance")
+        self.sync()
         self._errors = errors
         self._build_sampler()
 
@@ -246,15 +244,22 @@ class ADXL345(SensorChip):
     @temperature_c.setter
     def temperature_c(self, value: float) -> None:
         check_range("temperature_c", value, -40.0, 85.0, "degC")
-        self._temperature_c = float(value)
-        if hasattr(self, "_errors"):
+        if hasattr(self, "_errors"):  # set once by SensorChip before the part exists
+            self.sync()
+            self._temperature_c = float(value)
             self._build_sampler()
+        else:
+            self._temperature_c = float(value)
 
     def connect_input(self, source: InputSource) -> None:
+        """New input from now on (samples up to now are taken with the old one)."""
+        self.sync()
         super().connect_input(source)
         self._build_sampler()
 
     def set_constant_input(self, value: Vector) -> None:
+        """Hold the input at ``value`` from now on (m/s^2, chip axes)."""
+        self.sync()
         super().set_constant_input(value)
         self._build_sampler()
 
@@ -375,7 +380,7 @@ class ADXL345(SensorChip):
         fifo = self.fifo
         asleep = self._asleep()
         stored = range(k - 1, k) if asleep or fifo.mode == BYPASS else fifo.stored_indices(k)
-        sigma = self._sigma_sleep if asleep else self._sigma_output
+        sigma = SLEEP_NOISE if asleep else self._sigma_output
         noise = self.noise
         if not self.ideal:
             noise.skip3(stored.start)
@@ -405,7 +410,7 @@ class ADXL345(SensorChip):
         if level or values[DATA_FORMAT] & SELF_TEST:
             level = self._self_test_level = self._self_test_level_after(1)
         asleep = self._auto_asleep or values[POWER_CTL] & SLEEP
-        c = self._counts(t, level, self.noise, self._sigma_sleep if asleep else self._sigma_output)
+        c = self._counts(t, level, self.noise, SLEEP_NOISE if asleep else self._sigma_output)
         data = self._encode(*c)
         self._next_sample_ns = t + self._period_ns
         detector = self._detector
@@ -439,7 +444,7 @@ class ADXL345(SensorChip):
 
     def _tick(self, t: int) -> None:
         """One undecimated sample for activity, free fall and tap."""
-        c = self._counts(t, self._self_test_level, self._internal_noise, self._sigma_internal)
+        c = self._counts(t, self._self_test_level, self._internal_noise, INTERNAL_NOISE)
         bits = self._detector.tick(t, c)
         if bits:
             self._latch(bits)
@@ -714,7 +719,7 @@ class ADXL345(SensorChip):
         """Output noise now, in LSB rms at 256 LSB/g (0 for an ideal part)."""
         if self.ideal:
             return (0.0, 0.0, 0.0)
-        xy, z = self._sigma_sleep if self._asleep() else self._sigma_output
+        xy, z = SLEEP_NOISE if self._asleep() else self._sigma_output
         return (xy, xy, z)
 
     def channels(self) -> tuple[ChannelSpec, ...]:

@@ -21,6 +21,7 @@ from drivers.adxl345 import (
     self_test_limits_lsb,
     six_position_calibration,
 )
+from drivers.linux import LinuxI2C
 from emulator.board import Board
 from emulator.chips.adxl345 import ADXL345
 from emulator.clock import VirtualClock
@@ -343,3 +344,16 @@ def test_raspberry_pi_script_sees_nack_and_an_ignored_devid_write():
         with pytest.warns(HardwareMisuseWarning, match="read-only DEVID ignored"):
             bus.write_byte_data(0x53, 0x00, 0x00)
         assert bus.read_byte_data(0x53, 0x00) == 0xE5
+
+
+def test_the_same_driver_through_the_linux_backend_on_smbus():
+    rig = make_rig(seed=5)
+    rig.world.hold(pitch=30)
+    i2c = LinuxI2C(1, smbus=rig.board.smbus(1))  # what the driver gets on a Raspberry Pi
+    driver = ADXL345Driver(i2c, delay=rig.board)
+    assert driver.probe() == 0xE5
+    driver.configure(fifo_mode="stream")
+    rig.settle(1.1 + 320)
+    assert driver.fifo_status() == (False, 32)
+    y = np.mean([s[1] for s in driver.drain_fifo()]) / 256
+    assert y == pytest.approx(math.sin(math.radians(30)), abs=0.15)
