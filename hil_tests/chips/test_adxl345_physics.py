@@ -12,6 +12,7 @@ import pytest
 
 from emulator.chips.adxl345 import ADXL345
 from emulator.clock import VirtualClock
+from emulator.errors import ConfigError
 
 from .test_adxl345_support import G
 
@@ -134,3 +135,12 @@ def test_describe_says_what_this_part_is():
     assert info["options"]["supply_v"] == 3.0
     assert info["errors"]["sensitivity_lsb_per_g"] == list(chip.errors.sensitivity_lsb_per_g)
     assert info["config"]["odr_hz"] == 100.0 and info["config"]["range_g"] == 2
+
+
+def test_temperature_outside_the_operating_range_is_a_config_error():
+    chip = part(1)
+    with pytest.raises(ConfigError) as info:
+        chip.temperature_c = 120.0
+    assert info.value.argument == "temperature_c"
+    with pytest.raises(ConfigError):
+        chip.errors = "typical"

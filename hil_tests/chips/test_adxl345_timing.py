@@ -139,3 +139,14 @@ def test_output_does_not_depend_on_how_often_the_chip_is_synced():
         clock.advance_to(end)
         readings.append([bytes(chip.read_block(0x32, 6, True)[0]) for _ in range(32)])
     assert readings[0] == readings[1] == readings[2]
+
+
+def test_a_new_input_applies_from_the_moment_it_is_set():
+    clock, chip = chip_at(0x0A)
+    chip.write_register(0x2D, 0x08)
+    clock.advance(TURN_ON_NS + 5 * period_ns(0x0A))  # five samples due, none computed yet
+    chip.set_constant_input((0.0, 0.0, -G))
+    clock.advance(5 * period_ns(0x0A))
+    z = [int.from_bytes(chip.read_block(0x32, 6, True)[0][4:6], "little", signed=True)
+         for _ in range(10)]
+    assert z == [256] * 5 + [-256] * 5
