@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from emulator.chips.adxl345 import ADXL345
+from emulator.chips.base import NoiseStream
 from emulator.clock import VirtualClock
 
 from .test_adxl345_support import G, period_ns
@@ -150,3 +153,19 @@ def test_a_new_input_applies_from_the_moment_it_is_set():
     z = [int.from_bytes(chip.read_block(0x32, 6, True)[0][4:6], "little", signed=True)
          for _ in range(10)]
     assert z == [256] * 5 + [-256] * 5
+
+
+@given(steps=st.lists(st.tuples(st.booleans(), st.integers(0, 3000)), max_size=12),
+       block=st.sampled_from([7, 30, 4096]))
+def test_skipping_noise_equals_drawing_it(steps, block):
+    drawn = NoiseStream(np.random.default_rng(9), block=block)
+    skipped = NoiseStream(np.random.default_rng(9), block=block)
+    for skip, count in steps:
+        for _ in range(count):
+            drawn.next3()
+        if skip:
+            skipped.skip3(count)
+        else:
+            for _ in range(count):
+                skipped.next3()
+        assert drawn.next3() == skipped.next3()
