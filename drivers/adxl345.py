@@ -12,7 +12,7 @@ activity interrupts must read ACT_TAP_STATUS and INT_SOURCE itself.
 
 The paper's six-position accelerometer calibration (NOTES.md section 2, eq. 1-3) is here too:
 :meth:`ADXL345Driver.calibrate_six_position` averages each face as something else positions the
-board, and :func:`six_position_calibration` turns six face averages into bias and scale.
+board, and :func:`six_position_calibration` hands the six face averages to fusion's fit.
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ import struct
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
+
+from fusion.calibration_inertial import PerAxisCalibration, fit_accel_six_position
 
 from .hal import Delay, I2CMaster, SPIDevice, is_nack
 
@@ -184,53 +186,19 @@ class SelfTestResult:
     within_window: bool
 
 
-@dataclass(frozen=True)
-class SixPositionCalibration:
-    """Per-axis bias and scale of the six-position method (NOTES.md section 2, eq. 1-3).
-
-    ``bias_lsb`` (eq. 1) and ``scale`` (eq. 2) apply to raw readings at ``lsb_per_g``; the
-    corrected reading (eq. 3) is in LSB at exactly that nominal scale.
-    """
-
-    bias_lsb: Vector
-    scale: Vector
-    lsb_per_g: float = NOMINAL_LSB_PER_G
-
-    def apply(self, raw: Sequence[float]) -> Vector:
-        """Eq. 3: ``a_true = (a_meas - bias) * k_scale`` per axis, in nominal LSB."""
-        b, k = self.bias_lsb, self.scale
-        return ((raw[0] - b[0]) * k[0], (raw[1] - b[1]) * k[1], (raw[2] - b[2]) * k[2])
-
-    def to_si(self, raw: Sequence[float]) -> Vector:
-        """Corrected specific force in m/s^2."""
-        f = STANDARD_GRAVITY / self.lsb_per_g
-        x, y, z = self.apply(raw)
-        return x * f, y * f, z * f
-
-
 def six_position_calibration(averages: Mapping[str, Sequence[float]],
-                             lsb_per_g: float = NOMINAL_LSB_PER_G) -> SixPositionCalibration:
-    """Bias and scale from the average raw reading on each face (NOTES.md section 2).
+                             lsb_per_g: float = NOMINAL_LSB_PER_G) -> PerAxisCalibration:
+    """Bias and scale from the average raw reading on each face (NOTES.md section 2, eq. 1-2).
 
-    ``averages[face]`` is the mean (x, y, z) with that axis pointing up ("+x") or down ("-x").
-    Eq. 1: ``bias = (a_+1g + a_-1g) / 2``; eq. 2: ``k = 2 * lsb_per_g / (a_+1g - a_-1g)``, which
-    is the paper's ``512 / (a_+1g - a_-1g)`` at full resolution (256 LSB/g).
+    ``averages[face]`` is the mean (x, y, z) with that axis pointing up ("+x") or down ("-x");
+    the fit is fusion's (``k = 2 * lsb_per_g / (a_+1g - a_-1g)``, the paper's 512 / ... at
+    256 LSB/g), and its ``apply`` (eq. 3) gives readings at exactly ``lsb_per_g``.
     """
     missing = [face for face in FACES if face not in averages]
     if missing:
         raise DriverConfigError("averages", sorted(averages), f"all six faces {FACES}; "
                                 f"missing {missing}")
-    bias = []
-    scale = []
-    for axis, name in enumerate("xyz"):
-        up = float(averages["+" + name][axis])
-        down = float(averages["-" + name][axis])
-        if not up > down:
-            raise DriverConfigError(f"averages['+{name}']", up,
-                                    f"a reading above the '-{name}' face's ({down})")
-        bias.append((up + down) / 2)
-        scale.append(2 * lsb_per_g / (up - down))
-    return SixPositionCalibration(tuple(bias), tuple(scale), lsb_per_g)  # type: ignore[arg-type]
+    return fit_accel_six_position(*(averages[face] for face in FACES), one_g=lsb_per_g)
 
 
 def self_test_limits_lsb(supply_v: float = 2.5) -> tuple[tuple[float, float], ...]:
@@ -491,7 +459,7 @@ class ADXL345Driver:
 
     # -- six-position calibration (NOTES.md section 2) ------------------------------------------
     def calibrate_six_position(self, position: Callable[[str], object] | Iterable[str],
-                               samples: int = 32) -> SixPositionCalibration:
+                               samples: int = 32) -> PerAxisCalibration:
         """Average each of the six faces and return eq. 1-2's bias and scale per axis.
 
         ``position`` puts the board on a face: either a callable given each face of

@@ -16,7 +16,6 @@ from drivers.adxl345 import (
     DataTimeoutError,
     DriverConfigError,
     NoResponseError,
-    SixPositionCalibration,
     WrongChipError,
     self_test_limits_lsb,
     six_position_calibration,
@@ -29,6 +28,7 @@ from emulator.errors import HardwareMisuseWarning, MisuseLog
 from emulator.i2c import I2CTiming
 from emulator.world import STANDARD_GRAVITY as G
 from emulator.world import World
+from fusion.calibration_inertial import PerAxisCalibration
 
 # The six faces as attitudes of the airframe (chip axes = body axes: X right, Y forward, Z up).
 POSES = {"+z": {}, "-z": {"roll": 180}, "+x": {"roll": -90}, "-x": {"roll": 90},
@@ -208,21 +208,21 @@ def test_six_position_equations():
     averages = {"+x": (266, 0, 0), "-x": (-250, 0, 0), "+y": (0, 250, 0), "-y": (0, -262, 0),
                 "+z": (0, 0, 270), "-z": (0, 0, -240)}
     cal = six_position_calibration(averages)
-    assert cal.bias_lsb == (8.0, -6.0, 15.0)  # eq. 1: (a+ + a-) / 2
+    assert cal.bias == (8.0, -6.0, 15.0)  # eq. 1: (a+ + a-) / 2
     assert cal.scale == (512 / 516, 512 / 512, 512 / 510)  # eq. 2: 512 / (a+ - a-)
     assert cal.apply((266, 250, -240)) == pytest.approx((256, 256, -256))  # eq. 3
     with pytest.raises(DriverConfigError, match="missing"):
         six_position_calibration({"+x": (1, 0, 0)})
 
 
-def check_calibrated(rig: Rig, driver: ADXL345Driver, cal: SixPositionCalibration) -> None:
+def check_calibrated(rig: Rig, driver: ADXL345Driver, cal: PerAxisCalibration) -> None:
     e = rig.chip.errors
     for pose in ({"pitch": 30}, {"roll": -45}, {"pitch": -60, "roll": 20}):
         rig.world.hold(**pose)
         rig.settle()
         raw = driver.average_raw(64)
         truth = rig.world.specific_force(rig.clock.now_ns)
-        got = cal.to_si(raw)
+        got = [v * G / 256 for v in cal.apply(raw)]
         uncalibrated = [v * G / 256 for v in raw]
         cross = max(abs(c) for row in e.cross_axis for c in row) * G  # not a per-axis error
         for k in range(3):
@@ -245,7 +245,7 @@ def test_six_position_calibration_with_a_positioning_callable():
     cal = driver.calibrate_six_position(position, samples=64)
     assert visited == list(FACES)
     e = rig.chip.errors
-    assert cal.bias_lsb == pytest.approx([e.sensitivity_lsb_per_g[i] * e.zero_g_offset_g[i]
+    assert cal.bias == pytest.approx([e.sensitivity_lsb_per_g[i] * e.zero_g_offset_g[i]
                                           for i in range(3)], abs=0.5)
     assert cal.scale == pytest.approx([256 / s for s in e.sensitivity_lsb_per_g], rel=2e-3)
     check_calibrated(rig, driver, cal)
