@@ -357,3 +357,26 @@ def test_the_same_driver_through_the_linux_backend_on_smbus():
     assert driver.fifo_status() == (False, 32)
     y = np.mean([s[1] for s in driver.drain_fifo()]) / 256
     assert y == pytest.approx(math.sin(math.radians(30)), abs=0.15)
+
+
+def test_interrupt_routing_offsets_and_fifo_through_the_driver():
+    rig = make_rig(ideal=True)
+    int1, int2 = rig.board.add_pin("INT1"), rig.board.add_pin("INT2")
+    rig.chip.connect_pin("INT1", int1)
+    rig.chip.connect_pin("INT2", int2)
+    driver = driver_for(rig)
+    driver.configure(fifo_mode="bypass")
+    driver.set_interrupts(enable=0x82, int2=0x02, active_low=True)  # DATA_READY 1, watermark 2
+    driver.set_fifo("fifo", watermark=4)
+    rig.settle(45)
+    assert (int1.value, int2.value) == (0, 0)  # active low: data ready and watermark asserted
+    driver.drain_fifo()
+    assert (int1.value, int2.value) == (1, 1)
+    driver.set_fifo("bypass")
+    driver.write_offsets(3, -2, 0)  # 15.6 mg/LSB = 4 full-resolution LSBs (3.5)
+    rig.settle(20)
+    assert driver.read_raw() == (12, -8, 256)
+    with pytest.raises(DriverConfigError):
+        driver.write_offsets(200, 0, 0)
+    with pytest.raises(DriverConfigError):
+        driver.set_interrupts(enable=0x100)
