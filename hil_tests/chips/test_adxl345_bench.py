@@ -1,4 +1,4 @@
-"""Speed of the firmware's six-byte data read on the emulated ADXL345 (CHIPS.md target 5 us)."""
+"""Speed of the firmware's six-byte data read on the emulated ADXL345 (target: 5 us median)."""
 
 from __future__ import annotations
 
