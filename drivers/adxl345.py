@@ -415,7 +415,9 @@ class ADXL345Driver:
                 sums[2] += z
                 got += 1
         else:
-            self.drain_fifo()
+            _, entries = self.fifo_status()
+            for _ in range(entries + 1):  # a full FIFO holds one more in its output stage (5.3)
+                self.read_raw()
             while got < samples:
                 self._poll(lambda: self.fifo_status()[1] > 0, "the FIFO stays empty")
                 for x, y, z in self.drain_fifo(limit=samples - got):

@@ -380,3 +380,13 @@ def test_interrupt_routing_offsets_and_fifo_through_the_driver():
         driver.write_offsets(200, 0, 0)
     with pytest.raises(DriverConfigError):
         driver.set_interrupts(enable=0x100)
+
+
+def test_averaging_in_fifo_mode_discards_all_33_old_samples():
+    rig = make_rig(ideal=True)
+    driver = driver_for(rig)
+    driver.configure(fifo_mode="fifo")
+    rig.settle(500)  # full: 32 entries and one in the output stage, all flat
+    rig.world.hold(roll=180)  # upside down from now on
+    rig.settle(20)
+    assert driver.average_raw(8) == (0.0, 0.0, -256.0)
