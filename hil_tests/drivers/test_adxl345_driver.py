@@ -387,6 +387,7 @@ def test_averaging_in_fifo_mode_discards_all_33_old_samples():
     driver = driver_for(rig)
     driver.configure(fifo_mode="fifo")
     rig.settle(500)  # full: 32 entries and one in the output stage, all flat
+    rig.chip.sync()  # World.hold changes the motion for all times: take the flat samples first
     rig.world.hold(roll=180)  # upside down from now on
     rig.settle(20)
     assert driver.average_raw(8) == (0.0, 0.0, -256.0)
