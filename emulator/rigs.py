@@ -11,8 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .board import Board
+from .chips.adxl345 import ADXL345
 from .chips.base import I2CRegisterPort
 from .chips.hmc5883l import HMC5883L
+from .chips.l3g4200d import L3G4200D
 from .clock import VirtualClock
 from .errors import MisuseLog
 from .i2c import I2CTiming
@@ -83,10 +85,25 @@ def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
     power_on_ns = SETTLED_NS if settled else 0
     bus = uav.i2c(1)
 
+    accel = ADXL345(clock, rng=component_rng(seed, "adxl345"), misuse=misuse, ideal=ideal)
+    accel.connect_input(world.source("specific_force", mount))
+    accel.connect_pin("INT1", uav.pin("ADXL_INT1"))
+    accel.connect_pin("INT2", uav.pin("ADXL_INT2"))
+    bus.attach(accel.i2c_address, accel.i2c_port())
+    rig.chips["adxl345"] = accel
+
     mag = HMC5883L(clock, rng=component_rng(seed, "hmc5883l"), misuse=misuse, ideal=ideal,
                    power_on_ns=power_on_ns)
     mag.connect_input(world.source("magnetic_field", mount))
     mag.connect_pin("DRDY", uav.pin("HMC_DRDY"))
     bus.attach(HMC5883L.ADDRESS, I2CRegisterPort(mag, HMC5883L.ADDRESS))
     rig.chips["hmc5883l"] = mag
+
+    gyro = L3G4200D(clock, rng=component_rng(seed, "l3g4200d"), misuse=misuse, ideal=ideal,
+                    power_on_ns=power_on_ns)
+    gyro.connect_input(world.source("angular_rate", mount))
+    gyro.connect_pin("INT1", uav.pin("L3G_INT1"))
+    gyro.connect_pin("DRDY", uav.pin("L3G_DRDY"))
+    bus.attach(gyro.i2c_address, gyro.i2c_port())
+    rig.chips["l3g4200d"] = gyro
     return rig

@@ -154,10 +154,24 @@ class World:
     def __post_init__(self) -> None:
         self._cache_t: float | None = None
         self._cache: tuple = ()
+        self._history: list[tuple[float, Motion, float]] = []
+        self.motion_start_s = -math.inf
+        self._offset = 0.0
 
     # -- setting the motion ---------------------------------------------------------------------
-    def set_motion(self, motion: Motion) -> None:
+    def set_motion(self, motion: Motion, *, local_time: bool = False) -> None:
+        """From now on the airframe follows ``motion``; what happened before now stays as it was.
+
+        Lazy chips may compute samples of the past after this call, so the world keeps every
+        earlier motion with the time it began. ``local_time=True`` evaluates the new motion
+        at the time since now (a scenario phase starting at its own zero).
+        """
+        start = self.clock.now_ns / 1e9
+        self._history = [h for h in self._history if h[0] < start]
+        self._history.append((self.motion_start_s, self.motion, self._offset))
         self.motion = motion
+        self.motion_start_s = start
+        self._offset = start if local_time else 0.0
         self._cache_t = None
 
     def hold(self, pitch: float = 0.0, roll: float = 0.0, yaw: float = 0.0) -> None:
@@ -179,14 +193,21 @@ class World:
 
     # -- reading the world ----------------------------------------------------------------------
     def state(self, t_s: float) -> MotionState:
-        return self.motion.state(t_s)
+        """The airframe's state at ``t_s``, from the motion that was in force then."""
+        if t_s >= self.motion_start_s or not self._history:
+            return self.motion.state(t_s - self._offset)
+        for start, motion, offset in reversed(self._history):
+            if t_s >= start:
+                return motion.state(t_s - offset)
+        start, motion, offset = self._history[0]
+        return motion.state(t_s - offset)
 
     def _body(self, t_ns: int) -> tuple:
         """(specific force, body rate, field) in body axes at ``t_ns``, cached per time."""
         t = t_ns / 1e9
         if t == self._cache_t:
             return self._cache
-        s = self.motion.state(t)
+        s = self.state(t)
         c = rot.to_matrix(s.attitude)
         g = self.earth.gravity_mps2
         a = s.linear_accel

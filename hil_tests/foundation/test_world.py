@@ -115,3 +115,24 @@ def test_bad_angles_name_the_argument():
         world.hold(pitch=float("nan"))
     with pytest.raises(ConfigError, match="inclination_deg=100"):
         Earth(inclination_deg=100)
+
+
+def test_changing_the_motion_keeps_the_past_for_lazy_chips():
+    clock = VirtualClock()
+    world = World(clock)
+    world.hold(pitch=10)
+    clock.advance(1_000_000_000)
+    world.hold(pitch=-20)
+    assert world.euler_deg(500_000_000)[0] == pytest.approx(10)
+    assert world.euler_deg(1_500_000_000)[0] == pytest.approx(-20)
+
+
+def test_local_time_motion_starts_at_its_own_zero():
+    from emulator import motion
+
+    clock = VirtualClock()
+    world = World(clock)
+    clock.advance(3_000_000_000)
+    world.set_motion(motion.turntable(("pitch",)), local_time=True)
+    assert world.euler_deg(3_000_000_000)[0] == pytest.approx(0.0, abs=1e-9)
+    assert world.euler_deg(3_500_000_000)[0] == pytest.approx(25.0)

@@ -191,6 +191,7 @@ def test_a_look_alike_is_refused_by_its_identity(rig, capsys):
     bus = rig.uav.i2c(1)
     look_alike = FakeADXL345(rig.clock, rig.world.source("specific_force"))
     look_alike.regs[0x00] = 0xE6  # the ADXL346's DEVID (adxl345.md §1.1)
+    bus.detach(0x53)
     bus.attach(0x53, look_alike)
     equip(rig)
     assert load_example().main(["--emulate", "--samples", "1"], board=rig.uav) == 1
