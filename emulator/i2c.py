@@ -8,10 +8,18 @@ reads except the last, which it NACKs (the IIC specification's rule for ending a
 Timing: the bus spends, on the rig's clock, the duration of each phase as the master's
 :class:`I2CTiming` gives it. For a hardware master that is the transaction's SCL clock count
 (9 per byte) plus one bit time for each START, repeated START and STOP, times the bit period.
+
+Faults (:mod:`emulator.faults`) reach the bus through three doors, none of them on the fast
+path: a device that holds SCL low calls :meth:`I2CBus.stretch` (the master gives up after its
+``timeout_us``: :class:`BusTimeoutError`); a device or fault holding SDA low
+(:meth:`I2CBus.hold_sda`) makes every transaction lose arbitration (:class:`ArbitrationLostError`)
+until :meth:`I2CBus.recover` clocks it free; and ``faults`` lists what is installed, so that
+:meth:`I2CBus.write_read` takes the full path while any is.
 """
 
 from __future__ import annotations
 
+import errno
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -21,6 +29,40 @@ from .errors import ConfigError, NackError
 
 ADDRESS_MIN = 0x08
 ADDRESS_MAX = 0x77
+
+
+class ArbitrationLostError(OSError):
+    """The master lost arbitration: SDA read low while it sent a 1 (errno EAGAIN, as Linux's
+    i2c adapters report it; Documentation/i2c/fault-codes)."""
+
+    def __init__(self, bus: str, address: int) -> None:
+        self.bus = bus
+        self.address = address
+        super().__init__(errno.EAGAIN, f"{bus}: arbitration lost addressing 0x{address:02X} "
+                                       "(SDA held low)")
+
+
+class BusTimeoutError(OSError):
+    """The master gave up on a transaction after its timeout (errno ETIMEDOUT, as Linux)."""
+
+    def __init__(self, bus: str, address: int, timeout_us: float) -> None:
+        self.bus = bus
+        self.address = address
+        self.timeout_us = timeout_us
+        super().__init__(errno.ETIMEDOUT, f"{bus}: SCL held low by 0x{address:02X} for more "
+                                          f"than the master's {timeout_us:g} us timeout")
+
+
+class SDAHolder(Protocol):
+    """Whatever holds SDA low (a fault); asked whether it lets go when the bus is recovered."""
+
+    def releases_sda(self, bus: I2CBus) -> bool: ...
+
+
+class BusFault(Protocol):
+    """An installed fault as the bus sees it: told of every transaction before it starts."""
+
+    def on_transaction(self, bus: I2CBus) -> None: ...
 
 
 class I2CTarget(Protocol):
@@ -131,6 +173,7 @@ class I2CTransaction:
     messages: tuple[I2CMessage, ...]
     scl_clocks: int
     nack: bool
+    error: str = ""
 
     @property
     def duration_ns(self) -> int:
@@ -156,6 +199,11 @@ class I2CBus:
         self.log: list[I2CTransaction] | None = None
         self.transactions = 0
         self._carry_ps = 0
+        self.timeout_us: float | None = None
+        self.faults: list[BusFault] | None = None
+        self.recoveries = 0
+        self._sda_holder: SDAHolder | None = None
+        self._addressed = 0
 
     # -- wiring ---------------------------------------------------------------------------------
     def attach(self, address: int, device: I2CTarget) -> None:
@@ -176,6 +224,75 @@ class I2CBus:
         """Record every transaction in ``self.log`` (off by default)."""
         self.log = [] if enabled else None
 
+    def set_timeout(self, timeout_us: float | None) -> None:
+        """How long the master waits for a device holding SCL low (None: for ever, as the IIC
+        specification allows); past it the transaction is abandoned with BusTimeoutError."""
+        if timeout_us is not None and not (isinstance(timeout_us, int | float)
+                                           and not isinstance(timeout_us, bool)
+                                           and 0 < timeout_us < 1e9):
+            raise ConfigError("timeout_us", timeout_us, "None or a number of microseconds > 0")
+        self.timeout_us = timeout_us
+
+    # -- faults ---------------------------------------------------------------------------------
+    def add_fault(self, fault: BusFault) -> None:
+        """Tell the bus of an installed fault (it is called before every transaction)."""
+        self.faults = [*(self.faults or ()), fault]
+
+    def remove_fault(self, fault: BusFault) -> None:
+        remaining = [f for f in self.faults or () if f is not fault]
+        self.faults = remaining or None
+
+    def hold_sda(self, holder: SDAHolder) -> None:
+        """SDA is held low by ``holder`` from now on: every transaction loses arbitration."""
+        self._sda_holder = holder
+
+    @property
+    def sda_stuck(self) -> bool:
+        return self._sda_holder is not None
+
+    def stretch(self, ns: int) -> None:
+        """Called by the addressed device during a phase: it holds SCL low for ``ns``.
+
+        The master waits, up to its ``timeout_us``; beyond that it spends the timeout and
+        abandons the transaction (:class:`BusTimeoutError`, raised through :meth:`transfer`,
+        which ends the transaction for the device and spends the STOP).
+        """
+        timeout = self.timeout_us
+        if timeout is None or ns <= timeout * 1000:
+            self.clock.advance(ns)
+            return
+        self.clock.advance(round(timeout * 1000))
+        raise BusTimeoutError(self.name, self._addressed, timeout)
+
+    def recover(self) -> bool:
+        """The nine-clock bus recovery: SCL pulsed nine times, then STOP.
+
+        Any device left in the middle of a byte shifts it out and sees the STOP; SDA is free
+        afterwards unless what holds it has not ended (its ``releases_sda`` says so). Returns
+        whether SDA is free.
+        """
+        t = self.timing
+        period = t.bit_period_ps if t.bit_period_ps is not None else t.write_byte_ps // 9
+        self._spend(9 * period + t.stop_ps)
+        self.recoveries += 1
+        for device in tuple(self.devices.values()):
+            device.i2c_stop()
+        holder = self._sda_holder
+        if holder is not None and holder.releases_sda(self):
+            self._sda_holder = None
+        return self._sda_holder is None
+
+    def _lose_arbitration(self, address: int, read: bool) -> ArbitrationLostError:
+        """START into a low SDA: the master shifts the address byte out until the first 1 bit,
+        reads 0 and stops driving."""
+        t = self.timing
+        period = t.bit_period_ps if t.bit_period_ps is not None else t.write_byte_ps // 9
+        byte = address << 1 | read
+        first_one = next(i for i in range(8) if byte >> (7 - i) & 1)
+        self._spend(t.start_ps + (first_one + 1) * period)
+        self.transactions += 1
+        return ArbitrationLostError(self.name, address)
+
     # -- transactions ---------------------------------------------------------------------------
     def _spend(self, ps: int) -> None:
         ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
@@ -186,7 +303,9 @@ class I2CBus:
 
         Messages are joined by repeated STARTs and the transaction ends with one STOP. Returns
         the data of each read message. A NACK ends the transaction with STOP (its time is spent)
-        and raises :class:`NackError`.
+        and raises :class:`NackError`; a device holding SCL past the master's timeout ends it
+        the same way with :class:`BusTimeoutError`; a held SDA fails it at the address with
+        :class:`ArbitrationLostError`.
         """
         if not messages:
             raise ConfigError("messages", messages, "at least one (address, bytes|length) message")
@@ -194,55 +313,80 @@ class I2CBus:
             check_address(address)
             if isinstance(payload, int) and payload < 0:
                 raise ConfigError("length", payload, "a read length >= 0")
-        t = self.timing
         start_ns = self.clock.now_ns
+        if self.faults is not None:
+            for fault in self.faults:
+                fault.on_transaction(self)
+            if self._sda_holder is not None:
+                first, payload = messages[0]
+                error = self._lose_arbitration(first, isinstance(payload, int))
+                if self.log is not None:
+                    self.log.append(I2CTransaction(
+                        self.name, start_ns, self.clock.now_ns,
+                        (I2CMessage(first, isinstance(payload, int), b"", 0),), 0, True,
+                        "arbitration"))
+                raise error
+        t = self.timing
         logged: list[I2CMessage] | None = [] if self.log is not None else None
         results: list[bytes] = []
-        written = read = 0
-        nack: NackError | None = None
-        active: I2CTarget | None = None
-        for index, (address, payload) in enumerate(messages):
-            is_read = isinstance(payload, int)
-            device = self.devices.get(address)
-            if active is not None and active is not device:
-                active.i2c_stop()
-            self._spend((t.start_ps if index == 0 else t.restart_ps) + t.write_byte_ps)
-            written += 1
-            active = device
-            if device is None or not device.i2c_start(is_read):
-                active = None
-                nack = NackError(address, "address")
-                if logged is not None:
-                    logged.append(I2CMessage(address, is_read, b"", 0))
-                break
-            if is_read:
-                data = bytes(device.i2c_read(payload)) if payload else b""
-                self._spend(payload * t.read_byte_ps)
-                read += payload
-                results.append(data)
-                if logged is not None:
-                    logged.append(I2CMessage(address, True, data, payload))
-            else:
-                data = bytes(payload)
-                acked = device.i2c_write(data) if data else 0
-                sent = min(len(data), acked + 1)
-                self._spend(sent * t.write_byte_ps)
-                written += sent
-                if logged is not None:
-                    logged.append(I2CMessage(address, False, data, acked))
-                if acked < len(data):
-                    nack = NackError(address, f"data byte {acked}")
-                    break
+        active, error, written, read = self._messages(messages, logged, results)
         if active is not None:
             active.i2c_stop()
         self._spend(t.stop_ps)
         self.transactions += 1
         if logged is not None:
+            kind = "" if error is None else "timeout" if isinstance(error, BusTimeoutError) \
+                else "nack"
             self.log.append(I2CTransaction(self.name, start_ns, self.clock.now_ns, tuple(logged),
-                                           t.scl_clocks(written, read), nack is not None))
-        if nack is not None:
-            raise nack
+                                           t.scl_clocks(written, read), error is not None, kind))
+        if error is not None:
+            raise error
         return results
+
+    def _messages(self, messages: Sequence[tuple[int, bytes | int]],
+                  logged: list[I2CMessage] | None, results: list[bytes]
+                  ) -> tuple[I2CTarget | None, OSError | None, int, int]:
+        """The messages up to STOP: (device still addressed, error, bytes written, bytes read)."""
+        t = self.timing
+        written = read = 0
+        active: I2CTarget | None = None
+        address = messages[0][0]
+        try:
+            for index, (address, payload) in enumerate(messages):
+                is_read = isinstance(payload, int)
+                device = self.devices.get(address)
+                if active is not None and active is not device:
+                    active.i2c_stop()
+                self._addressed = address
+                self._spend((t.start_ps if index == 0 else t.restart_ps) + t.write_byte_ps)
+                written += 1
+                active = device
+                if device is None or not device.i2c_start(is_read):
+                    if logged is not None:
+                        logged.append(I2CMessage(address, is_read, b"", 0))
+                    return None, NackError(address, "address"), written, read
+                if is_read:
+                    data = bytes(device.i2c_read(payload)) if payload else b""
+                    self._spend(payload * t.read_byte_ps)
+                    read += payload
+                    results.append(data)
+                    if logged is not None:
+                        logged.append(I2CMessage(address, True, data, payload))
+                else:
+                    data = bytes(payload)
+                    acked = device.i2c_write(data) if data else 0
+                    sent = min(len(data), acked + 1)
+                    self._spend(sent * t.write_byte_ps)
+                    written += sent
+                    if logged is not None:
+                        logged.append(I2CMessage(address, False, data, acked))
+                    if acked < len(data):
+                        return active, NackError(address, f"data byte {acked}"), written, read
+        except BusTimeoutError as timeout:
+            if logged is not None:
+                logged.append(I2CMessage(address, False, b"", 0))
+            return active, timeout, written, read
+        return active, None, written, read
 
     def write(self, address: int, data: bytes) -> None:
         """START, address+W, ``data``, STOP."""
@@ -259,7 +403,8 @@ class I2CBus:
         as :meth:`transfer` (which handles logging and every unusual case).
         """
         device = self.devices.get(address)
-        if device is None or self.log is not None or not data or length <= 0:
+        if device is None or self.log is not None or self.faults is not None or not data \
+                or length <= 0:
             return self.transfer(((address, data), (address, length)))[0]
         t = self.timing
         clock = self.clock
