@@ -93,6 +93,19 @@ class SPIBus:
         check_choice("mode", mode, (0, 1, 2, 3))
         self._slots[cs] = _Slot(device, mode, lsb_first)
 
+    def attached(self, cs: int) -> SPITarget:
+        """The device wired to chip select ``cs``."""
+        if cs not in self._slots:
+            raise ConfigError("cs", cs, f"a wired chip select of {self.name}: {self.chip_selects}")
+        return self._slots[cs].device
+
+    def replace_device(self, cs: int, device: SPITarget) -> SPITarget:
+        """Put ``device`` on chip select ``cs`` in place of what is there (a fault wrapping it);
+        returns the device it replaces. Mode and bit order stay the slot's."""
+        previous = self.attached(cs)
+        self._slots[cs].device = device
+        return previous
+
     @property
     def chip_selects(self) -> list[int]:
         return sorted(self._slots)

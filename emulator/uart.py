@@ -5,14 +5,17 @@ another. Transmission is lazy: :meth:`UART.write` queues the bytes with their co
 the receiving side sees each byte once virtual time has passed its last stop bit. A receiver with
 a bounded FIFO that is not read in time loses the newest bytes and counts an overrun, as a UART's
 ORE flag does. Two ends whose frame settings differ cannot decode each other: every byte becomes
-a framing error, counted and reported.
+a framing error, counted and reported. Line faults (:mod:`emulator.faults.uart`) sit in a
+receiving port's ``rx_faults`` and see each written chunk as (index, byte) pairs before it is
+queued.
 """
 
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Protocol
 
 from .clock import VirtualClock
 from .errors import ConfigError, MisuseLog, check_choice
@@ -48,6 +51,15 @@ class UARTFormat:
         return f"{self.baud} {self.data_bits}{self.parity}{stop}"
 
 
+class UARTLineFault(Protocol):
+    """A fault on the line into a port: it may drop, change or mark the arriving bytes."""
+
+    def on_receive(self, uart: UART, start_ps: int, step_ps: int,
+                   arriving: list[tuple[int, int]]) -> list[tuple[int, int]]:
+        """``arriving`` holds (position in the chunk, byte); byte i ends at
+        ``start_ps + (i + 1) * step_ps``. Return what reaches the receiver."""
+
+
 class UART:
     """One UART port. Connect two with :meth:`connect`; bytes written on one arrive at the other."""
 
@@ -69,6 +81,7 @@ class UART:
         self.overruns = 0
         self.framing_errors = 0
         self._listeners: list[Callable[[UART], None]] = []
+        self.rx_faults: list[UARTLineFault] | None = None
 
     def connect(self, peer: UART) -> None:
         """Cross-connect TX and RX of two ports."""
@@ -77,6 +90,13 @@ class UART:
 
     def configure(self, fmt: UARTFormat) -> None:
         self.format = fmt
+
+    def add_rx_fault(self, fault: UARTLineFault) -> None:
+        self.rx_faults = [*(self.rx_faults or ()), fault]
+
+    def remove_rx_fault(self, fault: UARTLineFault) -> None:
+        remaining = [f for f in self.rx_faults or () if f is not fault]
+        self.rx_faults = remaining or None
 
     # -- transmit -------------------------------------------------------------------------------
     def write(self, data: bytes) -> int:
@@ -113,7 +133,11 @@ class UART:
                                f"{self.format}: framing errors")
             return
         incoming = self._incoming
-        for i, byte in enumerate(data):
+        arriving: Iterable[tuple[int, int]] = enumerate(data)
+        if self.rx_faults is not None:
+            for fault in self.rx_faults:
+                arriving = fault.on_receive(self, start_ps, step_ps, list(arriving))
+        for i, byte in arriving:
             incoming.append((start_ps + (i + 1) * step_ps, byte))
         if self._listeners:
             done_ns = -(-(start_ps + len(data) * step_ps) // 1000)

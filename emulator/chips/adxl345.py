@@ -47,6 +47,7 @@ from .adxl345_map import (
     DATA_READY,
     DATAX0,
     DATAZ1,
+    DEVID,
     DUR,
     FIFO_CTL,
     FIFO_MODE_SHIFT,
@@ -131,6 +132,8 @@ class ADXL345(SensorChip):
     part = "ADXL345"
     quantity = "specific_force"
     register_map = REGISTER_MAP
+    output_registers = tuple(range(DATAX0, DATAZ1 + 1))
+    identity_registers = (DEVID,)
     ADDRESS_ALT_LOW = 0x53
     ADDRESS_ALT_HIGH = 0x1D
     SPI_MODE = 3
@@ -360,6 +363,16 @@ class ADXL345(SensorChip):
             if t == self._next_sample_ns:
                 self._output_sample(t)
             self._refresh_status()
+        self._schedule_wake()
+
+    def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
+        """No output sample and no undecimated tick in (t0, t1]; the grid moves on."""
+        nxt = self._next_sample_ns
+        if nxt is not None and nxt <= t1_ns:
+            self._next_sample_ns = nxt + ((t1_ns - nxt) // self._period_ns + 1) * self._period_ns
+        tick = self._next_tick_ns
+        if tick is not None and tick <= t1_ns:
+            self._next_tick_ns = tick + ((t1_ns - tick) // TICK_NS + 1) * TICK_NS
         self._schedule_wake()
 
     def _needs_each_sample(self) -> bool:

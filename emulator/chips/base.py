@@ -7,6 +7,11 @@ sample is needed. The protocol front ends are separate from the register file:
 "R/W bit 7, multi-byte bit 6" command byte shared by the ADXL345 and the L3G4200D. Chip-specific
 pointer rules are methods of the chip (:meth:`i2c_subaddress`, :meth:`next_address`,
 :meth:`read_block`), and :meth:`end_access` marks the end of each IIC transaction or SPI frame.
+
+Faults (:mod:`emulator.faults.sensor`) reach a chip through ``time_filter`` (when set, it gets
+each synced span instead of :meth:`RegisterChip._advance` and hands the chip back the parts it
+lets through, and :meth:`RegisterChip._drop_samples` the parts in which the chip makes no data),
+``responding``, and the input source of a :class:`SensorChip`.
 """
 
 from __future__ import annotations
@@ -100,6 +105,8 @@ class RegisterChip:
 
     register_map: ClassVar[RegisterMap]
     part: ClassVar[str] = "chip"
+    output_registers: ClassVar[tuple[int, ...]] = ()  # the measurement's data registers
+    identity_registers: ClassVar[tuple[int, ...]] = ()  # the fixed ID the firmware checks
 
     def __init__(self, clock: VirtualClock, *, name: str | None = None,
                  misuse: MisuseLog | None = None) -> None:
@@ -110,6 +117,7 @@ class RegisterChip:
                                  lambda: clock.now_ns)
         self._synced_ns = clock.now_ns
         self.responding = True
+        self.time_filter: Callable[[int, int], None] | None = None
 
     # -- time -----------------------------------------------------------------------------------
     def sync(self) -> None:
@@ -118,10 +126,17 @@ class RegisterChip:
         if now != self._synced_ns:
             then = self._synced_ns
             self._synced_ns = now
-            self._advance(then, now)
+            if self.time_filter is None:
+                self._advance(then, now)
+            else:
+                self.time_filter(then, now)
 
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
         """Update internal state for the time span (t0, t1]. Subclasses with dynamics override."""
+
+    def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
+        """Let the span (t0, t1] pass with the measurement stopped: no sample is made, nothing
+        becomes ready, the schedule moves on. Subclasses with dynamics override."""
 
     # -- register access ------------------------------------------------------------------------
     def read_register(self, addr: int) -> int:
@@ -212,6 +227,11 @@ class SensorChip(RegisterChip):
 
     def physical_input(self, t_ns: int) -> Vector:
         return self._source(t_ns)
+
+    @property
+    def input_source(self) -> InputSource:
+        """The source connected now (faults wrap it and connect the wrapper)."""
+        return self._source
 
 
 def _zero(_t: int) -> Vector:

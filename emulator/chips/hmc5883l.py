@@ -65,6 +65,8 @@ class HMC5883L(SensorChip):
 
     register_map: ClassVar = HMC5883L_MAP
     part: ClassVar[str] = "HMC5883L"
+    output_registers: ClassVar = tuple(range(ds.DATA_FIRST, ds.DATA_LAST + 1))
+    identity_registers: ClassVar = (ds.IRA, ds.IRA + 1, ds.IRC)
     quantity: ClassVar[str] = "magnetic_field"
     ADDRESS: ClassVar[int] = ds.ADDRESS
 
@@ -350,6 +352,27 @@ class HMC5883L(SensorChip):
                 if self._continuous:
                     self._skip_unobservable(t1_ns)
                 self._begin_window(self._next_window_ns)
+        self._arm_pin()
+
+    def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
+        """No measurement completes in (t0, t1]: windows due are skipped, a result being
+        written is lost, a single measurement ends without data (MD goes idle as usual)."""
+        if self._commit_ns <= t1_ns:
+            self._commit_ns = NEVER
+            self._pending = None
+            if self._drdy is not None:
+                self._drdy.drive(1)
+        if self._next_window_ns <= t1_ns:
+            if self._continuous:
+                self._k = (t1_ns - self._anchor_ns) // self._period_ns + 1
+                self._next_window_ns = self._anchor_ns + self._k * self._period_ns
+            else:
+                self._next_window_ns = NEVER
+                self._window_ends_single = True
+        if self._window_ends_single and self._commit_ns == NEVER:
+            self._window_ends_single = False
+            values = self.regs.values
+            values[ds.MR] = (values[ds.MR] & 0x80) | self.mr_after_single
         self._arm_pin()
 
     def _skip_unobservable(self, t1_ns: int) -> None:

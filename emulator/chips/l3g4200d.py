@@ -86,6 +86,7 @@ from .l3g4200d_regs import (
     ST_NEGATIVE,
     ST_NOT_ALLOWED,
     ST_POSITIVE,
+    WHO_AM_I,
 )
 
 RAD_TO_DEG = 180.0 / math.pi
@@ -130,6 +131,8 @@ class L3G4200D(SensorChip):
 
     register_map = REGISTER_MAP
     part: ClassVar[str] = "L3G4200D"
+    output_registers = tuple(range(OUT_X_L, OUT_Z_H + 1))
+    identity_registers = (WHO_AM_I,)
     quantity: ClassVar[str] = "angular_rate"
 
     def __init__(self, clock: VirtualClock, *, rng: np.random.Generator | None = None,
@@ -584,6 +587,15 @@ class L3G4200D(SensorChip):
         if k1 - k0 > self._settle + FIFO_DEPTH + 2 and not self._int1.enabled:
             start = self._skip_unobservable(k0, k1)
         self._run(start, k1)
+        if self._pins:
+            self._pins_changed()
+
+    def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
+        """No sample in (t0, t1]: the sample index moves on, outputs and flags stay."""
+        if self._boot_end_ns is not None and t1_ns >= self._boot_end_ns:
+            self._finish_boot()
+        if self._producing:
+            self._k = max(self._k, (t1_ns - self._origin_ns) // self._period_ns)
         if self._pins:
             self._pins_changed()
 

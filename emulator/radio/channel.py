@@ -21,6 +21,9 @@ packet, whatever it is tuned to: the channel cannot see a chip's registers, and 
 nothing valid in a packet on another RF channel or rate. Errors in the preamble are not
 modelled (the receiver locks onto the address).
 
+Faults (:mod:`emulator.faults.radio`) listed in ``faults`` may override a pair's distance for a
+packet and add spans of random bits to a delivery, on top of the physics.
+
 The defaults of :class:`ChannelModel` are the calibration of :mod:`.calibration` to the
 paper's configuration; see docs/radio-model.md for the derivation.
 """
@@ -31,6 +34,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
+from typing import Protocol
 
 import numpy as np
 
@@ -131,6 +135,17 @@ def seed_sequence(rng: Seed) -> np.random.SeedSequence:
     raise ConfigError("rng", rng, "a numpy SeedSequence, a numpy Generator or an int >= 0")
 
 
+class ChannelFault(Protocol):
+    """A fault of the air, consulted for every delivery while installed."""
+
+    def distance_m(self, packet: AirPacket, receiver: AirReceiver, distance_m: float) -> float:
+        """The distance to use for ``packet`` reaching ``receiver``."""
+
+    def corrupt_spans(self, packet: AirPacket, receiver: AirReceiver, receiver_index: int,
+                      spans: list[tuple[float, float]]) -> None:
+        """Append time spans (ns) in which ``receiver`` gets random bits of ``packet``."""
+
+
 @dataclass
 class ChannelStats:
     """What the channel has carried: one delivery per receiver per transmission."""
@@ -196,6 +211,7 @@ class RadioChannel:
         self._errors: dict[tuple[int, int], UniformDraws] = {}
         self._longest_ns = 0
         self.stats = ChannelStats()
+        self.faults: list[ChannelFault] | None = None
 
     # -- configuration ----------------------------------------------------------------------------
     @property
@@ -207,6 +223,17 @@ class RadioChannel:
     def distance_m(self, value: float) -> None:
         check_range("distance_m", value, 0.01, 1e6, "m")
         self._distance_m = float(value)
+
+    def add_fault(self, fault: ChannelFault) -> None:
+        self.faults = [*(self.faults or ()), fault]
+
+    def remove_fault(self, fault: ChannelFault) -> None:
+        remaining = [f for f in self.faults or () if f is not fault]
+        self.faults = remaining or None
+
+    def attached(self, radio: object) -> bool:
+        """Whether ``radio`` is attached to this channel."""
+        return id(radio) in self._node_of
 
     def attach(self, radio: AirReceiver) -> None:
         if id(radio) in self._node_of:
@@ -286,6 +313,9 @@ class RadioChannel:
                 continue
             key = self._pair_key(sender, node)
             distance = self._pair_distance.get(key, self._distance_m)
+            if self.faults is not None:
+                for fault in self.faults:
+                    distance = fault.distance_m(packet, node.radio, distance)
             gain = self._fading_of(key, packet.rf_channel).power_gain(packet.start_ns)
             power = (model.mean_rx_power_dbm(packet.tx_power_dbm, distance, packet.rf_channel)
                      + 10.0 * math.log10(max(gain, 1e-300)))
@@ -321,6 +351,9 @@ class RadioChannel:
                 collided = True
         if collided:
             self.stats.collisions += 1
+        if self.faults is not None:
+            for fault in self.faults:
+                fault.corrupt_spans(packet, node.radio, node.index, spans)
         bit_ns = 1e9 / packet.data_rate_bps
         for span_start, span_end in spans:
             mask = randomise_span(mask, errors, packet.start_ns + packet.preamble_bits * bit_ns,
