@@ -246,6 +246,14 @@ class I2CBus:
         """SDA is held low by ``holder`` from now on: every transaction loses arbitration."""
         self._sda_holder = holder
 
+    def release_sda(self) -> None:
+        """Whatever held SDA lets go (a fault taken off)."""
+        self._sda_holder = None
+
+    @property
+    def sda_holder(self) -> SDAHolder | None:
+        return self._sda_holder
+
     @property
     def sda_stuck(self) -> bool:
         return self._sda_holder is not None

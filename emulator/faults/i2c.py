@@ -222,7 +222,7 @@ class ByteNack(DeviceFault):
     kind = "i2c.nack_byte"
     unit = "write message"
 
-    def __init__(self, address: int, byte: int = 0, timing: FaultTiming | None = None, *,
+    def __init__(self, address: int, *, byte: int = 0, timing: FaultTiming | None = None,
                  name: str | None = None, seed: int = 0) -> None:
         super().__init__(address, timing, name=name, seed=seed)
         self.byte = check_count("byte", byte, 0, 4095)
@@ -249,7 +249,7 @@ class ReadBitErrors(DeviceFault):
     kind = "i2c.read_bit_errors"
     unit = "read message"
 
-    def __init__(self, address: int, bits: int = 1, timing: FaultTiming | None = None, *,
+    def __init__(self, address: int, *, bits: int = 1, timing: FaultTiming | None = None,
                  name: str | None = None, seed: int = 0) -> None:
         super().__init__(address, timing, name=name, seed=seed)
         self.bits = check_count("bits", bits, 1, 64)
@@ -284,8 +284,8 @@ class ClockStretch(DeviceFault):
     kind = "i2c.clock_stretch"
     unit = "read message"
 
-    def __init__(self, address: int, stretch_us: float = 1000.0,
-                 timing: FaultTiming | None = None, *, name: str | None = None,
+    def __init__(self, address: int, *, stretch_us: float = 1000.0,
+                 timing: FaultTiming | None = None, name: str | None = None,
                  seed: int = 0) -> None:
         super().__init__(address, timing, name=name, seed=seed)
         self.stretch_us = check_stretch(stretch_us)

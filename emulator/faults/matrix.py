@@ -63,11 +63,11 @@ def fault_matrix(chip_factory: type[RegisterChip] | Callable[[VirtualClock], Reg
         for kind in kinds:
             label = f"{kind}@{name}"
             if kind == "stuck":
-                fault: RegisterFault = RegisterStuck(address, register, stuck_value, timing,
-                                                     name=label, seed=seed)
+                fault: RegisterFault = RegisterStuck(address, register, value=stuck_value,
+                                                     timing=timing, name=label, seed=seed)
             elif kind == "delayed":
-                fault = RegisterDelay(address, register, stretch_us, timing, name=label,
-                                      seed=seed)
+                fault = RegisterDelay(address, register, stretch_us=stretch_us,
+                                      timing=timing, name=label, seed=seed)
             else:
                 fault = MATRIX_KINDS[kind](address, register, timing, name=label, seed=seed)
             cases.append(fault)

@@ -104,8 +104,8 @@ class Interference(ChannelFault):
 
     kind = "radio.interference"
 
-    def __init__(self, rf_channel: int, duty: float = 1.0, burst_s: float = 1e-3,
-                 timing: FaultTiming | None = None, *, receiver: object | None = None,
+    def __init__(self, rf_channel: int, *, duty: float = 1.0, burst_s: float = 1e-3,
+                 timing: FaultTiming | None = None, receiver: object | None = None,
                  name: str | None = None, seed: int = 0) -> None:
         super().__init__(timing, radio=receiver, name=name, seed=seed)
         self.rf_channel = check_count("rf_channel", rf_channel, 0, 125)
@@ -152,7 +152,7 @@ class OutOfRange(ChannelFault):
 
     kind = "radio.out_of_range"
 
-    def __init__(self, distance_m: float = 2000.0, timing: FaultTiming | None = None, *,
+    def __init__(self, distance_m: float = 2000.0, *, timing: FaultTiming | None = None,
                  radio: object | None = None, name: str | None = None, seed: int = 0) -> None:
         super().__init__(timing, radio=radio, name=name, seed=seed)
         check_range("distance_m", distance_m, 0.01, 1e6, "m")

@@ -78,8 +78,8 @@ class RegisterStuck(RegisterFault):
     per_window = True
     unit = "window"
 
-    def __init__(self, address: int, register: int, value: int | None = None,
-                 timing: FaultTiming | None = None, *, name: str | None = None,
+    def __init__(self, address: int, register: int, *, value: int | None = None,
+                 timing: FaultTiming | None = None, name: str | None = None,
                  seed: int = 0) -> None:
         super().__init__(address, register, timing, name=name, seed=seed)
         if value is not None:
@@ -147,8 +147,8 @@ class RegisterDelay(RegisterFault):
     kind = "register.delay"
     unit = "access"
 
-    def __init__(self, address: int, register: int, stretch_us: float = 1000.0,
-                 timing: FaultTiming | None = None, *, name: str | None = None,
+    def __init__(self, address: int, register: int, *, stretch_us: float = 1000.0,
+                 timing: FaultTiming | None = None, name: str | None = None,
                  seed: int = 0) -> None:
         super().__init__(address, register, timing, name=name, seed=seed)
         self.stretch_us = check_stretch(stretch_us)
@@ -182,10 +182,10 @@ class StuckOutput(RegisterStuck):
     kind = "sensor.stuck"
     layer = "sensor"
 
-    def __init__(self, address: int, value: int | None = None,
-                 timing: FaultTiming | None = None, *, name: str | None = None,
+    def __init__(self, address: int, *, value: int | None = None,
+                 timing: FaultTiming | None = None, name: str | None = None,
                  seed: int = 0) -> None:
-        super().__init__(address, 0, value, timing, name=name, seed=seed)
+        super().__init__(address, 0, value=value, timing=timing, name=name, seed=seed)
 
     def install(self, target: Any) -> StuckOutput:
         super().install(target)

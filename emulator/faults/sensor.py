@@ -187,8 +187,8 @@ class Saturation(InputFault):
 
     kind = "sensor.saturation"
 
-    def __init__(self, axes: str = "xyz", sign: int = 1, level: float | None = None,
-                 timing: FaultTiming | None = None, *, name: str | None = None,
+    def __init__(self, *, axes: str = "xyz", sign: int = 1, level: float | None = None,
+                 timing: FaultTiming | None = None, name: str | None = None,
                  seed: int = 0) -> None:
         super().__init__(timing, name=name, seed=seed)
         if not isinstance(axes, str) or not axes or any(a not in AXES for a in axes) \
@@ -338,8 +338,8 @@ class BrownOut(Fault):
     per_window = True
     unit = "brown-out"
 
-    def __init__(self, id_value: int = 0x00, until: str = "power_cycle",
-                 timing: FaultTiming | None = None, *, name: str | None = None,
+    def __init__(self, *, id_value: int = 0x00, until: str = "power_cycle",
+                 timing: FaultTiming | None = None, name: str | None = None,
                  seed: int = 0) -> None:
         super().__init__(timing, name=name, seed=seed)
         self.id_value = check_count("id_value", id_value, 0, 255)
