@@ -179,7 +179,7 @@ def test_removing_the_faults_restores_the_device_and_the_fast_path():
     _, bus, _ = bus_with_chip()
     port = bus.devices[ADDRESS]
     faults = [AddressNack(ADDRESS, FaultTiming(at_s=1.0)).install(bus),
-              ReadBitErrors(ADDRESS, FaultTiming(at_s=1.0)).install(bus),
+              ReadBitErrors(ADDRESS, timing=FaultTiming(at_s=1.0)).install(bus),
               StuckSDA(FaultTiming(at_s=1.0)).install(bus)]
     assert bus.devices[ADDRESS] is not port and bus.faults is not None
     for fault in faults:
