@@ -360,7 +360,7 @@ class BrownOut(Fault):
         self._installing(target.name)
         self.chip = target
         self._identity = tuple(target.regs.peek(a) for a in target.identity_registers)
-        self.follow_windows(target.clock, self._brown_out, self._window_ends)
+        self.follow_windows(target.clock, self._brown_out, self._window_over)
         return self
 
     def remove(self) -> None:
@@ -380,7 +380,7 @@ class BrownOut(Fault):
             chip.regs.poke(address, self.id_value)
         self.wrong_id = True
 
-    def _window_ends(self, index: int) -> None:
+    def _window_over(self, index: int) -> None:
         if self.until == "window":
             self._restore_identity()
 
