@@ -24,16 +24,18 @@ MATRIX_KINDS = {"nack": RegisterNack, "stuck": RegisterStuck, "garbage": Registe
                 "delayed": RegisterDelay}
 
 
-def _register_map(chip_factory: Any) -> RegisterMap:
+def _describe(chip_factory: Any) -> tuple[RegisterMap, int | None]:
+    """The register map and IIC address of the chip the factory makes."""
     regmap = getattr(chip_factory, "register_map", None)
-    if isinstance(regmap, RegisterMap):
-        return regmap
-    if callable(chip_factory):
-        chip = chip_factory(VirtualClock())
-        if isinstance(chip, RegisterChip):
-            return chip.register_map
-    raise ConfigError("chip_factory", chip_factory,
-                      "a chip class, or a callable(clock) returning an emulated chip")
+    address = getattr(chip_factory, "ADDRESS", None)
+    if isinstance(regmap, RegisterMap) and isinstance(address, int):
+        return regmap, address
+    chip = chip_factory(VirtualClock()) if callable(chip_factory) else None
+    if not isinstance(chip, RegisterChip):
+        raise ConfigError("chip_factory", chip_factory,
+                          "a chip class, or a callable(clock) returning an emulated chip")
+    address = getattr(chip, "i2c_address", getattr(chip, "ADDRESS", None))
+    return chip.register_map, address if isinstance(address, int) else None
 
 
 def fault_matrix(chip_factory: type[RegisterChip] | Callable[[VirtualClock], RegisterChip],
@@ -45,18 +47,20 @@ def fault_matrix(chip_factory: type[RegisterChip] | Callable[[VirtualClock], Reg
     """One configured, not yet installed register fault per (register, kind).
 
     ``registers``: addresses or names (default: every declared, not reserved register of the
-    map). ``address``: the chip's IIC address (default: the chip class's ``ADDRESS``, or the
-    first of ``i2c_addresses()``). ``stuck_value``: None freezes the register at the value it
-    first reads. Each fault is named ``"<kind>@<register name>"`` (test ids); install it on the
+    map). ``address``: the chip's IIC address (default: the chip class's ``ADDRESS``, else the
+    ``i2c_address`` of a chip the factory makes). ``stuck_value``: None freezes the register at
+    the value it first reads. Each fault is named ``"<kind>@<register name>"`` (test ids); install it on the
     bus the chip's port is attached to.
     """
-    regmap = _register_map(chip_factory)
+    regmap, own_address = _describe(chip_factory)
     chosen = _registers(regmap, registers)
     kinds = tuple(kinds)
     for kind in kinds:
         if kind not in MATRIX_KINDS:
             raise ConfigError("kinds", kind, "items from " + ", ".join(MATRIX_KINDS))
-    address = _address(chip_factory) if address is None else address
+    address = own_address if address is None else address
+    if address is None:
+        raise ConfigError("address", None, "the chip's IIC address (the chip declares none)")
     cases: list[RegisterFault] = []
     for register in chosen:
         name = regmap.by_addr[register].name  # type: ignore[union-attr]
@@ -88,13 +92,3 @@ def _registers(regmap: RegisterMap, registers: Iterable[int | str] | None) -> li
             raise ConfigError("registers", register,
                               f"a declared register (address or name) of the {regmap.chip}")
     return out
-
-
-def _address(chip_factory: Any) -> int:
-    address = getattr(chip_factory, "ADDRESS", None)
-    if isinstance(address, int):
-        return address
-    addresses = getattr(chip_factory, "i2c_addresses", None)
-    if callable(addresses):
-        return addresses()[0]
-    raise ConfigError("address", None, "the chip's IIC address (the chip class declares none)")

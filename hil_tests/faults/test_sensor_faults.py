@@ -1,5 +1,6 @@
 """Sensor faults on the paper rig's chips, read through their own drivers."""
 
+import itertools
 import statistics
 
 import pytest
@@ -56,7 +57,7 @@ def test_bias_step_is_decided_by_each_sample_time_even_when_read_late():
     rig.clock.advance(250 * MS)  # the FIFO fills across the step; nobody reads meanwhile
     xs = [raw[0] for raw in accel.drain_fifo()]
     lsb = 9.80665 / accel.output.lsb_per_g
-    steps = [b - a for a, b in zip(xs, xs[1:], strict=False) if b != a]
+    steps = [b - a for a, b in itertools.pairwise(xs) if b != a]
     assert len(steps) == 1 and abs(steps[0] * lsb - 2.0) < 2 * lsb
     before = xs.index(xs[-1])
     assert 13 <= before <= 17  # about 150 ms of 10 ms samples without the bias
