@@ -49,8 +49,8 @@ def fault_matrix(chip_factory: type[RegisterChip] | Callable[[VirtualClock], Reg
     ``registers``: addresses or names (default: every declared, not reserved register of the
     map). ``address``: the chip's IIC address (default: the chip class's ``ADDRESS``, else the
     ``i2c_address`` of a chip the factory makes). ``stuck_value``: None freezes the register at
-    the value it first reads. Each fault is named ``"<kind>@<register name>"`` (test ids); install it on the
-    bus the chip's port is attached to.
+    the value it first reads. Each fault is named ``"<kind>@<register name>"`` (test ids);
+    install it on the bus the chip's port is attached to.
     """
     regmap, own_address = _describe(chip_factory)
     chosen = _registers(regmap, registers)
