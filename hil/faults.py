@@ -197,9 +197,8 @@ def validate_fault(source: str, index: int, table: Any) -> dict[str, Any]:
     where = f"{source}: [{table_name}]"
     if not isinstance(table, dict):
         raise ScenarioError(where, f"expected a table, found {type(table).__name__}")
-    kind_only = validate_table(source, table_name, {"kind": table.get("kind")}
-                               if "kind" in table else {}, {"kind": COMMON["kind"]})
-    kind = kind_only["kind"]
+    only_kind = {k: v for k, v in table.items() if k == "kind"}
+    kind = validate_table(source, table_name, only_kind, {"kind": COMMON["kind"]})["kind"]
     values = validate_table(source, table_name, table, {**COMMON, **KEYS[kind]})
     try:
         _timing(values)
@@ -238,13 +237,9 @@ def _check_kind(where: str, kind: str, values: dict[str, Any]) -> None:
 
 
 # -- building faults onto a rig ---------------------------------------------------------------
-def _board(rig: Any, name: str) -> Any:
-    return getattr(rig, name)
-
-
 def _i2c_bus(rig: Any, name: str) -> I2CBus:
     board, bus = name.split(".")
-    return _board(rig, board).i2c(int(bus.removeprefix("i2c")))
+    return getattr(rig, board).i2c(int(bus.removeprefix("i2c")))
 
 
 def _chip(rig: Any, name: str) -> RegisterChip:
@@ -269,7 +264,7 @@ def _radio(rig: Any, board: str) -> object | None:
     if not board:
         return None
     try:
-        port = _board(rig, board).spi(0).attached(0)
+        port = getattr(rig, board).spi(0).attached(0)
     except ConfigError:
         port = None
     for candidate in (port, getattr(port, "chip", None), getattr(port, "radio", None)):
@@ -287,7 +282,7 @@ def build_fault(rig: Any, spec: dict[str, Any], seed: int) -> tuple[Fault, Any]:
         target = _i2c_bus(rig, spec["bus"])
     elif kind.target == "spi":
         board, bus = spec["bus"].split(".")
-        target = _board(rig, board).spi(int(bus.removeprefix("spi")))
+        target = getattr(rig, board).spi(int(bus.removeprefix("spi")))
     elif kind.target == "port":
         target = rig.pc_port if spec["port"] == "pc" else rig.ground.uart(1)
     elif kind.target == "channel":

@@ -44,6 +44,10 @@ class ChannelFault(Fault):
         self.radio = radio
         self.channel: RadioChannel | None = None
 
+    def parameters(self) -> dict[str, Any]:
+        radio = self.radio
+        return {"radio": None if radio is None else getattr(radio, "name", repr(radio))}
+
     def install(self, target: RadioChannel) -> ChannelFault:
         if not isinstance(target, RadioChannel):
             raise ConfigError("target", target, "an emulator.radio.channel.RadioChannel")
@@ -116,7 +120,8 @@ class Interference(ChannelFault):
         self._occupancy: dict[int, OccupancyProcess] = {}
 
     def parameters(self) -> dict[str, Any]:
-        return {"rf_channel": self.rf_channel, "duty": self.duty, "burst_s": self.burst_s}
+        return {**super().parameters(), "rf_channel": self.rf_channel, "duty": self.duty,
+                "burst_s": self.burst_s}
 
     def _process(self, receiver_index: int) -> OccupancyProcess:
         process = self._occupancy.get(receiver_index)
@@ -159,7 +164,7 @@ class OutOfRange(ChannelFault):
         self.distance = float(distance_m)
 
     def parameters(self) -> dict[str, Any]:
-        return {"distance_m": self.distance}
+        return {**super().parameters(), "distance_m": self.distance}
 
     def distance_m(self, packet: AirPacket, receiver: AirReceiver, distance_m: float) -> float:
         radio = self.radio

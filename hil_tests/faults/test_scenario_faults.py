@@ -1,6 +1,8 @@
 """[[fault]] tables: the schema refuses bad input in one line, the docs example installs on the
 paper rig, and a run with it reaches every fault."""
 
+import json
+
 import pytest
 
 from emulator.errors import ConfigError
@@ -92,6 +94,18 @@ def test_the_docs_example_installs_every_fault_where_it_says():
     assert targets["uart.framing#17"] == "pc"
     assert {f.layer for f in registry} == {"i2c", "sensor", "spi", "radio", "uart"}
     assert all(f.installed for f in registry)
+
+
+def test_the_registry_summary_is_json_for_a_report():
+    scenario = example_scenario()
+    _, registry = faulted_rig(scenario, scenario.seed)
+    summary = json.loads(json.dumps(registry.summary()))
+    assert [entry["name"] for entry in summary] == [f["name"] for f in scenario.faults]
+    first = summary[1]
+    assert first["kind"] == "i2c.clock_stretch" and first["unit"] == "read message"
+    assert first["parameters"] == {"address": 0x1E, "stretch_us": 40000.0}
+    assert first["timing"] == {"at_s": 1.5, "for_s": 0.5, "every_s": None, "probability": 0.2}
+    assert registry.total_injected == 0
 
 
 def test_a_run_with_the_docs_example_reaches_every_fault():
