@@ -194,3 +194,52 @@ class VirtualTime:
 
     def __getattr__(self, name: str) -> Any:
         return getattr(_time, name)
+
+
+class LocalClock:
+    """A second MCU's own timeline on a shared clock (the ground station beside the UAV).
+
+    Time that this MCU spends (its bus transactions, its delays) moves only its local time,
+    never the shared clock, so its work cannot hold back the board whose timing is audited.
+    Its local time is never behind the shared clock: ``now_ns`` is the later of the two.
+    Events go to the shared queue. The firmware of such a board runs in event callbacks
+    (interrupt handlers), as a receiver's does.
+    """
+
+    def __init__(self, shared: VirtualClock) -> None:
+        self.shared = shared
+        self._local_ns = shared.now_ns
+
+    @property
+    def now_ns(self) -> int:
+        shared = self.shared.now_ns
+        return shared if shared > self._local_ns else self._local_ns
+
+    @property
+    def busy_ahead_ns(self) -> int:
+        """How far this MCU's local time runs ahead of the shared clock."""
+        return max(0, self._local_ns - self.shared.now_ns)
+
+    def advance(self, ns: int) -> None:
+        if type(ns) is not int or ns < 0:
+            raise ConfigError("ns", ns, "an integer number of nanoseconds >= 0")
+        self._local_ns = self.now_ns + ns
+
+    def advance_to(self, time_ns: int) -> None:
+        if not isinstance(time_ns, int) or time_ns < self.now_ns:
+            raise ConfigError("time_ns", time_ns, f"an integer >= now_ns ({self.now_ns})")
+        self._local_ns = time_ns
+
+    def schedule_at(self, time_ns: int, callback: Callable[..., Any], *args: Any) -> Event:
+        return self.shared.schedule_at(max(time_ns, self.shared.now_ns), callback, *args)
+
+    def schedule_after(self, delay_ns: int, callback: Callable[..., Any], *args: Any) -> Event:
+        if not isinstance(delay_ns, int) or delay_ns < 0:
+            raise ConfigError("delay_ns", delay_ns, "an integer >= 0")
+        return self.shared.schedule_at(self.now_ns + delay_ns, callback, *args)
+
+    def cancel(self, event: Event) -> None:
+        event.cancel()
+
+    def time_module(self, epoch_s: float = 0.0) -> VirtualTime:
+        return VirtualTime(self, epoch_s)  # type: ignore[arg-type]

@@ -15,8 +15,8 @@ from .chips.adxl345 import ADXL345
 from .chips.base import I2CRegisterPort
 from .chips.hmc5883l import HMC5883L
 from .chips.l3g4200d import L3G4200D
-from .clock import VirtualClock
-from .errors import MisuseLog
+from .clock import LocalClock, VirtualClock
+from .errors import MisuseLog, check_choice
 from .i2c import I2CTiming
 from .radio.channel import RadioChannel
 from .seeds import check_seed, component_rng, component_seed
@@ -48,7 +48,8 @@ class Rig:
     chips: dict[str, object] = field(default_factory=dict)
 
 
-def _board(name: str, clock: VirtualClock, misuse: MisuseLog, pins: dict[str, str]) -> Board:
+def _board(name: str, clock: VirtualClock | LocalClock, misuse: MisuseLog,
+           pins: dict[str, str]) -> Board:
     board = Board(name, clock, misuse)
     for pin, direction in pins.items():
         board.add_pin(pin, direction, level=1 if pin.endswith("IRQ") else 0)
@@ -61,21 +62,27 @@ SETTLED_NS = -10**9  # "powered on a second ago": every start-up time has passed
 def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
               earth: Earth | None = None, mount: Mount | None = None, ideal: bool = False,
               settled: bool = True, distance_m: float = 100.0,
-              warn_misuse: bool = False) -> Rig:
+              ground_timeline: str = "shared", warn_misuse: bool = False) -> Rig:
     """The paper's bench, chips aligned with the body frame (X right, Y forward, Z up).
 
     ``mount`` places the sensor board on the airframe (default aligned); ``ideal`` builds the
     sensors without noise, offset or sensitivity errors; ``settled=False`` powers everything on
     at t = 0, so the firmware must wait out the chips' start-up times as on a real board.
+    ``ground_timeline='local'`` gives the ground station its own timeline (a
+    :class:`~emulator.clock.LocalClock`) for firmware that runs in interrupt handlers beside
+    the UAV's, so its work never holds back the UAV's audited time; the default shares the
+    clock, which suits scripts that drive the ground board in a loop.
     """
     check_seed(seed)
+    check_choice("ground_timeline", ground_timeline, ("shared", "local"))
     clock = VirtualClock()
     misuse = MisuseLog(warn=warn_misuse)
     world = World(clock, earth or Earth())
     uav = _board("uav", clock, misuse, UAV_PINS)
     uav.add_i2c(1, i2c_timing)
     uav.add_spi(0)
-    ground = _board("ground", clock, misuse, GROUND_PINS)
+    ground_clock = LocalClock(clock) if ground_timeline == "local" else clock
+    ground = _board("ground", ground_clock, misuse, GROUND_PINS)
     ground.add_spi(0)
     ground_uart = ground.add_uart(1, PAPER_UART)
     pc_port = UART(clock, "pc", PAPER_UART, misuse=misuse)

@@ -117,3 +117,17 @@ def test_realtime_lag_is_reported_when_the_host_falls_behind():
     clock = VirtualClock(realtime=True)
     real_time.sleep(0.02)
     assert clock.lag_ns() >= 19_000_000
+
+
+def test_local_clock_spends_its_own_time_without_holding_back_the_shared_clock():
+    from emulator.clock import LocalClock
+
+    shared = VirtualClock()
+    local = LocalClock(shared)
+    fired = []
+    local.advance(500)
+    assert (shared.now_ns, local.now_ns, local.busy_ahead_ns) == (0, 500, 500)
+    local.schedule_after(100, lambda: fired.append(shared.now_ns))
+    shared.advance(1000)
+    assert fired == [600]
+    assert local.now_ns == 1000 and local.busy_ahead_ns == 0
