@@ -352,8 +352,15 @@ class ADXL345Driver:
             return x >> shift, y >> shift, z >> shift
         return x, y, z
 
-    def read_raw(self) -> Raw:
-        """One sample (x, y, z) in LSB, from one six-byte read (coherent, pops one entry)."""
+    def read_raw(self, per_register: bool = False) -> Raw:
+        """One sample (x, y, z) in LSB, from one six-byte read (coherent, pops one entry).
+
+        ``per_register`` reads the six data registers in six transactions instead, as the
+        GY-80 demo firmware does (not coherent: section 5.3 asks for a multi-byte read).
+        """
+        if per_register:
+            read = self._regs.read
+            return self._decode(b"".join(read(REG_DATAX0 + i, 1) for i in range(6)))
         return self._decode(self._regs.read(REG_DATAX0, 6))
 
     def read_g(self) -> Vector:

@@ -283,11 +283,16 @@ class HMC5883LDriver:
     def data_ready(self) -> bool:
         return bool(self.read_registers(REG_SR, 1)[0] & SR_RDY)
 
-    def read_raw(self) -> tuple[int, int, int]:
+    def read_raw(self, per_register: bool = False) -> tuple[int, int, int]:
         """The six data bytes from 0x03 in one read (which also releases LOCK), as X, Y, Z.
 
-        The registers hold X, Z, Y, each big-endian two's complement (§2.4)."""
-        d = self.read_registers(REG_DATA, 6)
+        The registers hold X, Z, Y, each big-endian two's complement (§2.4). ``per_register``
+        reads them in six single-byte transactions, as the GY-80 demo firmware does.
+        """
+        if per_register:
+            d = b"".join(self.read_registers(REG_DATA + i, 1) for i in range(6))
+        else:
+            d = self.read_registers(REG_DATA, 6)
         x = (d[0] << 8 | d[1]) - ((d[0] & 0x80) << 9)
         z = (d[2] << 8 | d[3]) - ((d[2] & 0x80) << 9)
         y = (d[4] << 8 | d[5]) - ((d[4] & 0x80) << 9)

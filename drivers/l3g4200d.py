@@ -300,8 +300,15 @@ class L3G4200DDriver:
                 int.from_bytes(data[2:4], order, signed=True),
                 int.from_bytes(data[4:6], order, signed=True))
 
-    def read_raw(self) -> RawTriple:
-        """One X, Y, Z sample in LSB: one 6-byte read from OUT_X_L with auto-increment."""
+    def read_raw(self, per_register: bool = False) -> RawTriple:
+        """One X, Y, Z sample in LSB: one 6-byte read from OUT_X_L with auto-increment.
+
+        ``per_register`` reads OUT_X_L..OUT_Z_H in six single-byte transactions (without the
+        auto-increment bit), as the GY-80 demo firmware does; BDU keeps them coherent.
+        """
+        if per_register:
+            read = self._regs.read
+            return self._decode(b"".join(read(OUT_X_L + i, 1) for i in range(6)))
         return self._decode(self._regs.read(OUT_X_L, 6))
 
     def read_dps(self, corrected: bool = True) -> Triple:

@@ -1,0 +1,259 @@
+"""The UAV's firmware: the paper's frame loop over the HAL.
+
+Each frame (paper section 1, Fig. 1):
+
+1. acquire: read each sensor ``mean_samples`` times (one six-byte burst, or six single-register
+   transactions as the GY-80 demo code does) and average (:func:`drivers.acquisition.mean_filter`);
+   the HMC5883L either runs continuously or is triggered once per frame (single-measurement
+   mode) and read when its conversion is done;
+2. calibrate: the six-position accelerometer fit, the gyro's static bias and the magnetometer's
+   min/max fit (eq. 1-7), all in raw counts;
+3. fuse: the paper's gradient-descent filter with RK2 and Euler extraction
+   (:class:`fusion.PaperFilter`);
+4. pack the telemetry payload (angles, sequence number, status) and transmit it.
+
+Every routine with a compute cost runs through the platform's ``Compute`` (``mean_filter``,
+``calibrate``, ``attitude``, ``accel_mag_attitude``), so an emulated MCU charges its modelled
+time; bus traffic and delays spend their own time. The frame is paced by
+:class:`drivers.scheduler.FrameScheduler` and every frame's timing is returned.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from fusion import AccelMagEstimator, PaperFilter
+
+from . import telemetry
+from .acquisition import mean_filter
+from .hal import Clock, Compute, Delay, DirectCompute
+from .l3g4200d import SENSITIVITY_DPS
+from .scheduler import FrameScheduler, FrameTiming
+from .telemetry import Status
+
+SENSORS = ("accel", "gyro", "mag")
+READ_MODES = ("burst", "single_register")
+MAG_MODES = ("continuous", "single")
+ROUTINES = ("mean_filter", "calibrate", "attitude", "accel_mag_attitude")
+ACCEL_FULL_RES_LSB_PER_G = 256.0  # ADXL345 FULL_RES, adxl345.md 3.1
+HMC5883L_CONVERSION_US = 6000.0  # single measurement, command to data (hmc5883l.md 3.3)
+BOOT_SETTLE_US = 100_000.0  # after configuring: every sensor has produced fresh samples
+
+
+@dataclass(frozen=True)
+class AcquisitionPlan:
+    """What one frame reads: read style, samples per sensor, the magnetometer's mode."""
+
+    read_mode: str = "burst"
+    mean_samples: tuple[int, int, int] = (1, 1, 1)  # accel, gyro, mag
+    mag_mode: str = "continuous"
+    mag_wait: bool = False  # single mode: wait for this frame's conversion (else last frame's)
+    mean_window: int | None = None  # sliding mean over this many frames instead
+
+    def __post_init__(self) -> None:
+        if self.read_mode not in READ_MODES:
+            raise ValueError(f"read_mode={self.read_mode!r} is not allowed: one of {READ_MODES}")
+        if self.mag_mode not in MAG_MODES:
+            raise ValueError(f"mag_mode={self.mag_mode!r} is not allowed: one of {MAG_MODES}")
+        if len(self.mean_samples) != 3 or any(not isinstance(n, int) or n < 1
+                                              for n in self.mean_samples):
+            raise ValueError(f"mean_samples={self.mean_samples!r} is not allowed: three "
+                             "integers >= 1 (accel, gyro, mag)")
+        if self.mean_window is not None and self.mean_window < 1:
+            raise ValueError(f"mean_window={self.mean_window!r} is not allowed: None or >= 1")
+
+
+@dataclass(frozen=True)
+class SensorRates:
+    """Output data rates and ranges the firmware programs into the sensors."""
+
+    accel_hz: float = 100.0
+    gyro_hz: float = 100.0
+    gyro_full_scale_dps: int = 500
+    mag_hz: float = 75.0
+    mag_gain: int = 1090
+    accel_range_g: int = 16
+
+
+@dataclass(frozen=True)
+class FirmwareSettings:
+    frame_period_ns: int = 10_000_000
+    scheduling: str = "timer"
+    beta: float = 0.8
+    inclination_deg: float = 34.17
+    acquisition: AcquisitionPlan = field(default_factory=AcquisitionPlan)
+    sensors: SensorRates = field(default_factory=SensorRates)
+    accel_mag_attitude: bool = False  # the section 3.3 attitude computed every frame too
+    transmit: bool = True
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The coefficients the firmware applies, in raw counts (None: not calibrated)."""
+
+    accel: Any = None  # PerAxisCalibration: output in LSB at 256 LSB/g (eq. 3)
+    gyro: Any = None  # GyroBiasCalibration in LSB (eq. 4)
+    mag: Any = None  # PerAxisCalibration (eq. 7)
+
+    @property
+    def complete(self) -> bool:
+        return self.accel is not None and self.gyro is not None and self.mag is not None
+
+    def apply(self, accel: tuple, gyro: tuple, mag: tuple) -> tuple[tuple, tuple, tuple]:
+        """Apply what is there; missing coefficients leave that sensor as read."""
+        a = self.accel.apply(accel) if self.accel is not None else accel
+        g = self.gyro.apply(gyro) if self.gyro is not None else gyro
+        m = self.mag.apply(mag) if self.mag is not None else mag
+        return a, g, m
+
+
+@dataclass
+class FrameRecord:
+    """What one frame did and when (times in ns on the firmware's clock)."""
+
+    seq: int
+    timing: FrameTiming
+    acquisition_ns: int
+    fusion_ns: int
+    radio_ns: int
+    read_times_ns: tuple[int, int, int]
+    euler_deg: tuple[float, float, float]
+    quaternion: tuple[float, float, float, float]
+    status: int
+    tx_ok: bool | None
+    retransmits: int
+    gyro_rad_s: tuple[float, float, float]
+    accel_g: tuple[float, float, float]
+    mag_counts: tuple[float, float, float]
+
+
+class UAVFirmware:
+    """The airborne firmware: boots the chips, then runs one frame per call of :meth:`frame`."""
+
+    def __init__(self, accel: Any, gyro: Any, mag: Any, radio: Any, *, clock: Clock,
+                 delay: Delay, compute: Compute | None = None,
+                 settings: FirmwareSettings | None = None,
+                 calibration: Calibration | None = None) -> None:
+        self.accel = accel
+        self.gyro = gyro
+        self.mag = mag
+        self.radio = radio
+        self.clock = clock
+        self.delay = delay
+        self.compute = compute or DirectCompute()
+        self.settings = settings or FirmwareSettings()
+        self.calibration = calibration or Calibration()
+        period_s = self.settings.frame_period_ns / 1e9
+        self.filter = PaperFilter(self.settings.beta, self.settings.inclination_deg, period_s)
+        self.accel_mag = AccelMagEstimator() if self.settings.accel_mag_attitude else None
+        self.scheduler = FrameScheduler(clock, delay, self.settings.frame_period_ns,
+                                        self.settings.scheduling)
+        self.seq = 0
+        self.previous_overrun = False
+        self._window: dict[str, deque] = {}
+        self._gyro_scale = math.radians(1.0)
+
+    # -- boot -----------------------------------------------------------------------------------
+    def boot(self) -> None:
+        """Probe and configure the sensors (and the radio), then align the filter."""
+        s = self.settings.sensors
+        plan = self.settings.acquisition
+        self.accel.probe()
+        self.accel.configure(range_g=s.accel_range_g, full_resolution=True, rate_hz=s.accel_hz)
+        self.gyro.probe()
+        self.gyro.configure(odr_hz=s.gyro_hz, full_scale_dps=s.gyro_full_scale_dps)
+        self.mag.probe()
+        self.mag.configure(rate_hz=s.mag_hz if plan.mag_mode == "continuous" else 15.0,
+                           gain=s.mag_gain, mode=plan.mag_mode)
+        self.delay.delay_us(BOOT_SETTLE_US)
+        self._gyro_scale = math.radians(SENSITIVITY_DPS[s.gyro_full_scale_dps])
+        if self.radio is not None and self.settings.transmit:
+            self.radio.init()
+        self.window_reset()
+        a, _, m = self._acquire()[0]
+        a, _, m = self.calibration.apply(a, (0.0, 0.0, 0.0), m)
+        self.filter.align(a, m)
+        self.scheduler.start()
+
+    def window_reset(self) -> None:
+        n = self.settings.acquisition.mean_window
+        self._window = {name: deque(maxlen=n) for name in SENSORS} if n else {}
+
+    # -- one frame ------------------------------------------------------------------------------
+    def _read(self, sensor: Any) -> Callable[[], tuple[int, int, int]]:
+        per_register = self.settings.acquisition.read_mode == "single_register"
+        return lambda: sensor.read_raw(per_register)
+
+    def _acquire(self) -> tuple[tuple[tuple, tuple, tuple], tuple[int, int, int], int]:
+        plan = self.settings.acquisition
+        clock = self.clock
+        run = self.compute.run
+        status = 0
+        if plan.mag_mode == "single":
+            self.mag.set_mode("single")  # trigger this frame's conversion
+            triggered = clock.monotonic_ns()
+        means = []
+        times = []
+        for index, (name, sensor) in enumerate(zip(SENSORS, (self.accel, self.gyro, self.mag),
+                                                  strict=True)):
+            if name == "mag" and plan.mag_mode == "single" and plan.mag_wait:
+                remaining = HMC5883L_CONVERSION_US - (clock.monotonic_ns() - triggered) / 1000
+                if remaining > 0:
+                    self.delay.delay_us(remaining)
+            read = self._read(sensor)
+            t0 = clock.monotonic_ns()
+            try:
+                samples = [read() for _ in range(plan.mean_samples[index])]
+            except OSError:
+                status |= (Status.ACCEL_FAULT, Status.GYRO_FAULT, Status.MAG_FAULT)[index]
+                samples = [(0, 0, 0)]
+            times.append((t0 + clock.monotonic_ns()) // 2)
+            if plan.mean_window:
+                window = self._window[name]
+                window.extend(samples)
+                samples = list(window)
+            means.append(run("mean_filter", mean_filter, samples))
+        return (means[0], means[1], means[2]), (times[0], times[1], times[2]), status
+
+    def frame(self) -> FrameRecord:
+        """Run one frame: acquire, calibrate, fuse, transmit; then wait for the next tick."""
+        scheduler = self.scheduler
+        clock = self.clock
+        run = self.compute.run
+        start = scheduler.begin_frame()
+        (a_raw, g_raw, m_raw), read_times, status = self._acquire()
+        t_acq = clock.monotonic_ns()
+        a, g, m = run("calibrate", self.calibration.apply, a_raw, g_raw, m_raw)
+        k = self._gyro_scale
+        gyro = (g[0] * k, g[1] * k, g[2] * k)
+        q = run("attitude", self.filter.update, gyro, a, m)
+        pitch, roll, yaw = self.filter.euler_deg
+        if self.accel_mag is not None:
+            run("accel_mag_attitude", self.accel_mag.update, gyro, a, m)
+        t_fuse = clock.monotonic_ns()
+        if self.calibration.complete:
+            status |= Status.CALIBRATED
+        if self.previous_overrun:
+            status |= Status.OVERRUN
+        if any(abs(v) >= 4095 for v in a_raw) or any(abs(v) >= 32767 for v in g_raw):
+            status |= Status.SATURATED
+        tx_ok = None
+        retransmits = 0
+        if self.radio is not None and self.settings.transmit:
+            payload = telemetry.pack_telemetry(self.seq, pitch, roll, yaw, status)
+            result = self.radio.send(payload)
+            tx_ok = bool(result.ok)
+            retransmits = int(getattr(result, "retransmits", 0))
+        t_tx = clock.monotonic_ns()
+        timing = scheduler.end_frame()
+        self.previous_overrun = timing.overrun
+        record = FrameRecord(
+            self.seq, timing, t_acq - start, t_fuse - t_acq, t_tx - t_fuse, read_times,
+            (pitch, roll, yaw), q, int(status), tx_ok, retransmits, gyro,
+            tuple(v / ACCEL_FULL_RES_LSB_PER_G for v in a), m)
+        self.seq = (self.seq + 1) % telemetry.SEQ_MODULUS
+        return record
