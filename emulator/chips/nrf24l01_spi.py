@@ -1,0 +1,145 @@
+"""The nRF24L01(+) SPI command front end (nrf24l01.md §1.2-§1.5).
+
+Every frame (CSN low to CSN high) is one command byte and its data bytes. While the command byte
+is shifted in, STATUS -- as it was when the frame began -- is shifted out. Register reads and
+payload reads shift out LSByte first; payload writes are taken when CSN rises; a payload read
+removes the payload from the RX FIFO when CSN rises. Undocumented corners follow the
+reference's recommendations (§1.5): unknown opcodes act as NOP, over-long reads give 0x00,
+over-long register writes are ignored, MISO during written data bytes is 0x00.
+
+The chip cannot see the SPI clock, but it sees how long each exchange takes on the virtual clock;
+an exchange faster than the part's maximum SCK (10 MHz for the +, 8 MHz for the original, §1.2)
+is reported as misuse once.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from . import nrf24l01_regs as r
+
+if TYPE_CHECKING:
+    from .nrf24l01 import NRF24L01
+
+_IDLE, _READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD, _ACTIVATE, _IGNORE = range(7)
+_READ_KINDS = (_READ, _READ_PAYLOAD)
+_ZEROS = bytes(64)
+
+
+def _zeros(n: int) -> bytes:
+    return _ZEROS[:n] if n <= 64 else bytes(n)
+
+
+class NRF24L01Port:
+    """What the SPI bus talks to: ``bus.attach(cs, radio.port, mode=0)``."""
+
+    __slots__ = ("_cmd", "_fast_reported", "_kind", "_min_byte_ps", "_out", "_pos", "_reg",
+                 "_wbuf", "_x_bytes", "_x_start", "chip")
+
+    def __init__(self, chip: NRF24L01) -> None:
+        self.chip = chip
+        self._min_byte_ps = 8 * 10**12 // chip.spi_max_hz
+        self._fast_reported = False
+        self._kind = _IDLE
+        self._cmd = 0
+        self._reg = 0
+        self._pos = 0
+        self._out = b""
+        self._wbuf = bytearray()
+        self._x_start: int | None = None
+        self._x_bytes = 0
+
+    # -- bus side ---------------------------------------------------------------------------------
+    def spi_select(self) -> None:
+        self._kind = _IDLE
+        self._x_start = None
+
+    def spi_exchange(self, data: bytes) -> bytes:
+        now = self.chip.clock.now_ns
+        if self._x_start is not None:
+            self._check_rate(now)
+        n = len(data)
+        self._x_start = now
+        self._x_bytes = n
+        if not n:
+            return b""
+        if self._kind == _IDLE:
+            status = self.chip.regs.values[r.STATUS]
+            self._begin(data[0])
+            if n == 1:
+                return bytes((status,))
+            return bytes((status,)) + self._data(data[1:])
+        return self._data(data)
+
+    def spi_deselect(self) -> None:
+        chip = self.chip
+        if self._x_start is not None:
+            self._check_rate(chip.clock.now_ns)
+            self._x_start = None
+        kind = self._kind
+        self._kind = _IDLE
+        if kind == _WRITE_PAYLOAD:
+            chip.load_payload(self._cmd, bytes(self._wbuf))
+        elif kind == _READ_PAYLOAD and self._pos:
+            chip.pop_rx_payload()
+
+    # -- commands ---------------------------------------------------------------------------------
+    def _begin(self, cmd: int) -> None:
+        chip = self.chip
+        self._cmd = cmd
+        self._pos = 0
+        if cmd < r.W_REGISTER:
+            self._kind = _READ
+            self._out = chip.register_bytes(cmd & r.REGISTER_MASK)
+        elif cmd < 0x40:
+            self._kind = _WRITE_REG
+            self._reg = cmd & r.REGISTER_MASK
+        elif cmd == r.R_RX_PAYLOAD:
+            self._kind = _READ_PAYLOAD
+            self._out = chip.rx_head_payload()
+        elif cmd == r.W_TX_PAYLOAD or cmd == r.W_TX_PAYLOAD_NOACK or 0xA8 <= cmd <= 0xAF:
+            self._kind = _WRITE_PAYLOAD
+            self._wbuf = bytearray()
+        elif cmd == r.R_RX_PL_WID:
+            self._kind = _READ
+            self._out = bytes((chip.rx_payload_width(),))
+        elif cmd == r.ACTIVATE:
+            self._kind = _ACTIVATE
+        else:
+            self._kind = _IGNORE
+            if cmd == r.FLUSH_TX:
+                chip.flush_tx()
+            elif cmd == r.FLUSH_RX:
+                chip.flush_rx()
+            elif cmd == r.REUSE_TX_PL:
+                chip.reuse_tx_payload()
+            elif cmd != r.NOP:
+                chip.report(f"unknown SPI command 0x{cmd:02X} treated as NOP")
+
+    def _data(self, data: bytes) -> bytes:
+        kind = self._kind
+        n = len(data)
+        pos = self._pos
+        self._pos = pos + n
+        if kind in _READ_KINDS:
+            out = self._out[pos:pos + n]
+            return out + _zeros(n - len(out)) if len(out) < n else out
+        if kind == _WRITE_REG:
+            self.chip.write_register_bytes(self._reg, pos, data)
+        elif kind == _WRITE_PAYLOAD:
+            self._wbuf += data
+        elif kind == _ACTIVATE and pos == 0:
+            self.chip.activate(data[0])
+        return _zeros(n)
+
+    def _check_rate(self, now: int) -> None:
+        elapsed_ps = (now - self._x_start) * 1000
+        # the bus rounds each exchange down to whole nanoseconds: allow one
+        if not self._fast_reported and elapsed_ps + 1000 < self._x_bytes * self._min_byte_ps:
+            self._fast_reported = True
+            limit = f"the {self.chip.spi_max_hz / 1e6:g} MHz maximum of the {self.chip.part}"
+            if elapsed_ps <= 0:
+                self.chip.report(f"SPI exchange took no time: faster than {limit}")
+                return
+            hz = 8 * self._x_bytes * 10**12 // elapsed_ps
+            self.chip.report(f"SPI clock of about {hz / 1e6:.1f} MHz exceeds {limit}")
