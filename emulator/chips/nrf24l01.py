@@ -56,6 +56,17 @@ VARIANTS = ("nrf24l01+", "nrf24l01")
 OSCILLATORS = ("crystal", "external")
 _NEVER = 1 << 62
 
+
+
+def _fifo_status(reuse: bool, tx: int, rx: int) -> int:
+    """FIFO_STATUS for a TX FIFO of ``tx`` and an RX FIFO of ``rx`` entries (§2.13)."""
+    return ((r.TX_REUSE if reuse else 0) | (r.FIFO_TX_FULL if tx >= r.FIFO_DEPTH else 0)
+            | (0 if tx else r.TX_EMPTY) | (r.RX_FULL if rx >= r.FIFO_DEPTH else 0)
+            | (0 if rx else r.RX_EMPTY))
+
+
+_FIFO_STATUS = tuple(tuple(tuple(_fifo_status(reuse, tx, rx) for rx in range(r.FIFO_DEPTH + 1))
+                           for tx in range(r.FIFO_DEPTH + 1)) for reuse in (False, True))
 _OFF, _STARTUP, _STANDBY_I, _STANDBY_II, _PTX, _PRX, _CARRIER = range(7)
 _ACTIVE = (_PTX, _PRX, _CARRIER)
 
@@ -160,7 +171,6 @@ class NRF24L01(RegisterChip):
         self._tx_pulse_rise_ns: int | None = None
         self._air_start_ns = 0
         self._air_end_ns = 0
-        self._expects_ack = False
         self._awaiting_ack = False
         self._listen_start_ns = 0
         self._listen_end_ns = 0
@@ -171,8 +181,7 @@ class NRF24L01(RegisterChip):
         self._rx_since_ns = _NEVER
         self._rx_busy_until_ns = 0
         self._ack_start_ns = 0
-        self._ack_end_ns = 0
-        self._ack_pending = False
+        self._ack_end_ns = 0  # an ACK is under way (turnaround or on air) while now < this
         self._stop_after_ack = False
         self._last_rx: list[tuple[int, int] | None] = [None] * r.PIPES
         self._ack_sent: list[TxEntry | None] = [None] * r.PIPES
@@ -217,18 +226,15 @@ class NRF24L01(RegisterChip):
         if phase == _CARRIER:
             return "tx_settling" if now < self._air_start_ns else "tx"
         if phase == _PTX:
-            if not self._awaiting_ack:
-                if now < self._air_start_ns:
-                    return "tx_settling"
-                return "tx" if now < self._air_end_ns else "standby_ii"
+            if now < self._air_start_ns:
+                return "tx_settling"
+            if now < self._air_end_ns:
+                return "tx"
             if now < self._listen_start_ns:
                 return "rx_settling"
             return "rx" if now < self._listen_end_ns else "standby_ii"
-        if self._ack_pending:
-            if now < self._ack_start_ns:
-                return "tx_settling"
-            if now < self._ack_end_ns:
-                return "tx"
+        if now < self._ack_end_ns:
+            return "tx_settling" if now < self._ack_start_ns else "tx"
         return "rx_settling" if now < self._rx_since_ns else "rx"
 
     @property
@@ -296,7 +302,8 @@ class NRF24L01(RegisterChip):
             self.report(f"W_REGISTER {reg.name if reg else hex(addr)} while in {self.mode} "
                         "(the reference allows register writes in power down and standby only; "
                         "the write is applied)")
-        self._settings = None
+        if addr != r.STATUS:
+            self._settings = None
         if reg is None or width == 1:
             value = data[0]
             if reg is not None:
@@ -436,14 +443,12 @@ class NRF24L01(RegisterChip):
 
     # -- STATUS, FIFO_STATUS and the IRQ pin ------------------------------------------------------
     def _refresh(self) -> None:
+        """STATUS, FIFO_STATUS and the IRQ pin after a change of flags, FIFOs or masks."""
         v = self._values
         tx, rx = self._tx_fifo, self._rx_fifo
-        tx_full = len(tx) >= r.FIFO_DEPTH
         flags = v[r.STATUS] & r.STATUS_FLAGS
-        v[r.STATUS] = flags | (rx[0][0] if rx else r.RX_P_NO_EMPTY) << 1 | tx_full
-        v[r.FIFO_STATUS] = ((r.TX_REUSE if self._reuse else 0) | (r.FIFO_TX_FULL if tx_full else 0)
-                            | (0 if tx else r.TX_EMPTY) | (r.RX_FULL if len(rx) >= r.FIFO_DEPTH
-                                                           else 0) | (0 if rx else r.RX_EMPTY))
+        v[r.STATUS] = flags | (rx[0][0] << 1 if rx else r.RX_P_NO_EMPTY << 1) | (len(tx) >= 3)
+        v[r.FIFO_STATUS] = _FIFO_STATUS[self._reuse][len(tx)][len(rx)]
         level = 0 if flags & ~v[r.CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
         if level != self._irq_level:
             self._irq_level = level
@@ -517,7 +522,7 @@ class NRF24L01(RegisterChip):
 
     def flush_rx(self) -> None:
         self._rx_fifo.clear()
-        if self._phase == _PRX and self._ack_pending:
+        if self._phase == _PRX and self.clock.now_ns < self._ack_end_ns:
             self.report("FLUSH_RX during an ACK: that ACK does not complete")
             self._abort_ack()
         self._refresh()
@@ -554,7 +559,7 @@ class NRF24L01(RegisterChip):
         self._phase = _OFF
         self._tx_entry = None
         self._awaiting_ack = False
-        self._ack_pending = False
+        self._ack_end_ns = 0
         self._rx_since_ns = _NEVER
         self._last_rx = [None] * r.PIPES  # duplicate detection forgets on power down (§4.5)
 
@@ -572,7 +577,7 @@ class NRF24L01(RegisterChip):
         if phase == _STANDBY_II:
             self._phase = _STANDBY_I
         elif phase == _PRX:
-            if not self._ack_pending:
+            if now >= self._ack_end_ns:
                 self._end_rx()
             elif now < self._ack_start_ns:
                 self._stop_after_ack = True  # the ACK still goes out, then standby (§9)
@@ -648,24 +653,22 @@ class NRF24L01(RegisterChip):
                            cfg.tx_power_dbm)
         self._on_air = packet
         self._last_sent = entry
-        self._air_end_ns = now + duration
-        self._expects_ack = cfg.tx_esb and not entry.no_ack
+        end = self._air_end_ns = now + duration
         self.stats.packets_sent += 1
-        self._timer = self.clock.schedule_at(self._air_end_ns, self._air_end)
+        if cfg.tx_esb and not entry.no_ack:
+            # after the packet: RX settling, the ACK window, and ARD counted from its end
+            self._awaiting_ack = True
+            self._listen_start_ns = end + T_STBY2A_NS
+            self._listen_end_ns = self._listen_start_ns + cfg.ack_window_ns
+            self._ard_deadline_ns = end + cfg.ard_ns
+            self._timer = self.clock.schedule_at(self._ard_deadline_ns, self._ard_expired)
+        else:
+            self._timer = self.clock.schedule_at(end, self._sent_without_ack)
         self.medium.transmit(packet)
 
-    def _air_end(self) -> None:
-        if not self._expects_ack:
-            self._timer = None
-            self._tx_done()
-            return
-        cfg = self._config()
-        now = self.clock.now_ns
-        self._awaiting_ack = True
-        self._listen_start_ns = now + T_STBY2A_NS
-        self._listen_end_ns = self._listen_start_ns + cfg.ack_window_ns
-        self._ard_deadline_ns = now + cfg.ard_ns
-        self._timer = self.clock.schedule_at(self._ard_deadline_ns, self._ard_expired)
+    def _sent_without_ack(self) -> None:
+        self._timer = None
+        self._tx_done()
 
     def _ard_expired(self) -> None:
         """No valid ACK before ARD ran out: retransmit, or MAX_RT after ARC retries (§4.5)."""
@@ -737,13 +740,13 @@ class NRF24L01(RegisterChip):
     def _start_rx(self, now: int) -> None:
         self._phase = _PRX
         self._rx_since_ns = now + T_STBY2A_NS
-        self._ack_pending = False
+        self._ack_end_ns = 0
         self._stop_after_ack = False
         self._values[r.RPD] = 0  # the detector starts each RX period at 0 (§2.11)
 
     def _end_rx(self) -> None:
         self._timer = None
-        self._ack_pending = False
+        self._ack_end_ns = 0
         self._rx_since_ns = _NEVER
         self._phase = _STANDBY_I
 
@@ -819,7 +822,6 @@ class NRF24L01(RegisterChip):
 
     def _schedule_ack(self, pipe: int, pid: int) -> None:
         now = self.clock.now_ns
-        self._ack_pending = True
         self._ack_start_ns = now + T_STBY2A_NS  # RX -> TX turnaround (§4.5)
         self._ack_end_ns = _NEVER
         self._rx_since_ns = _NEVER
@@ -848,17 +850,13 @@ class NRF24L01(RegisterChip):
         if self._stop_after_ack or not self._ce:
             self._timer = self.clock.schedule_at(self._ack_end_ns, self._end_rx)
         else:
-            self._timer = self.clock.schedule_at(self._ack_end_ns, self._ack_done)
+            self._timer = None
         self.medium.transmit(packet)
-
-    def _ack_done(self) -> None:
-        self._timer = None
-        self._ack_pending = False
 
     def _abort_ack(self) -> None:
         self._cancel_timer()
         self._cut_transmission()
-        self._ack_pending = False
+        self._ack_end_ns = 0
         if self._stop_after_ack or not self._ce:
             self._end_rx()
         else:

@@ -56,7 +56,7 @@ class NRF24L01Port:
 
     def spi_exchange(self, data: bytes) -> bytes:
         now = self.chip.clock.now_ns
-        if self._x_start is not None:
+        if self._x_start is not None and not self._fast_reported:
             self._check_rate(now)
         n = len(data)
         self._x_start = now
@@ -74,7 +74,8 @@ class NRF24L01Port:
     def spi_deselect(self) -> None:
         chip = self.chip
         if self._x_start is not None:
-            self._check_rate(chip.clock.now_ns)
+            if not self._fast_reported:
+                self._check_rate(chip.clock.now_ns)
             self._x_start = None
         kind = self._kind
         self._kind = _IDLE
@@ -135,7 +136,7 @@ class NRF24L01Port:
     def _check_rate(self, now: int) -> None:
         elapsed_ps = (now - self._x_start) * 1000
         # the bus rounds each exchange down to whole nanoseconds: allow one
-        if not self._fast_reported and elapsed_ps + 1000 < self._x_bytes * self._min_byte_ps:
+        if elapsed_ps + 1000 < self._x_bytes * self._min_byte_ps:
             self._fast_reported = True
             limit = f"the {self.chip.spi_max_hz / 1e6:g} MHz maximum of the {self.chip.part}"
             if elapsed_ps <= 0:

@@ -37,11 +37,22 @@ class CRC:
         self.poly = poly
         self.init = init
         self.mask = (1 << width) - 1
-        self.table = tuple(self.update_bits(0, byte, 8) for byte in range(256))
+        self.table = tuple(self._shift_bits(byte << (width - 8), 8) for byte in range(256))
+
+    def _shift_bits(self, crc: int, nbits: int) -> int:
+        """The register after ``nbits`` steps with zero input bits."""
+        for _ in range(nbits):
+            crc = ((crc << 1) ^ self.poly if crc >> (self.width - 1) & 1 else crc << 1) & self.mask
+        return crc
 
     def update_bits(self, crc: int, value: int, nbits: int) -> int:
         """Shift the ``nbits`` low bits of ``value`` (MSB first) through the register."""
         poly, mask, shift = self.poly, self.mask, self.width - 1
+        table, down = self.table, self.width - 8
+        while nbits >= 8:
+            nbits -= 8
+            byte = value >> nbits & 0xFF
+            crc = ((crc << 8) & mask) ^ table[(crc >> down ^ byte) & 0xFF]
         for i in range(nbits - 1, -1, -1):
             feedback = (crc >> shift ^ value >> i) & 1
             crc = (crc << 1) & mask
