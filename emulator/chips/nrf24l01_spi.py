@@ -2,10 +2,11 @@
 
 Every frame (CSN low to CSN high) is one command byte and its data bytes. While the command byte
 is shifted in, STATUS -- as it was when the frame began -- is shifted out. Register reads and
-payload reads shift out LSByte first; payload writes are taken when CSN rises; a payload read
-removes the payload from the RX FIFO when CSN rises. Undocumented corners follow the
-reference's recommendations (§1.5): unknown opcodes act as NOP, over-long reads give 0x00,
-over-long register writes are ignored, MISO during written data bytes is 0x00.
+payload reads shift out LSByte first. What a write or a command does takes effect once its bytes
+have been clocked in (at the end of the exchange that carried them); payload writes are taken
+when CSN rises; a payload read removes the payload from the RX FIFO when CSN rises. Undocumented
+corners follow the reference's recommendations (§1.5): unknown opcodes act as NOP, over-long
+reads give 0x00, over-long register writes are ignored, MISO during written data bytes is 0x00.
 
 The chip cannot see the SPI clock, but it sees how long each exchange takes on the virtual clock;
 an exchange faster than the part's maximum SCK (10 MHz for the +, 8 MHz for the original, §1.2)
@@ -33,8 +34,8 @@ def _zeros(n: int) -> bytes:
 class NRF24L01Port:
     """What the SPI bus talks to: ``bus.attach(cs, radio.port, mode=0)``."""
 
-    __slots__ = ("_cmd", "_fast_reported", "_kind", "_min_byte_ps", "_out", "_pos", "_reg",
-                 "_wbuf", "_x_bytes", "_x_start", "chip")
+    __slots__ = ("_cmd", "_fast_reported", "_kind", "_min_byte_ps", "_out", "_pending", "_pos",
+                 "_reg", "_wbuf", "_x_bytes", "_x_start", "chip")
 
     def __init__(self, chip: NRF24L01) -> None:
         self.chip = chip
@@ -48,6 +49,7 @@ class NRF24L01Port:
         self._wbuf = bytearray()
         self._x_start: int | None = None
         self._x_bytes = 0
+        self._pending: tuple | None = None
 
     # -- bus side ---------------------------------------------------------------------------------
     def spi_select(self) -> None:
@@ -58,6 +60,8 @@ class NRF24L01Port:
         now = self.chip.clock.now_ns
         if self._x_start is not None and not self._fast_reported:
             self._check_rate(now)
+        if self._pending is not None:
+            self._apply()
         n = len(data)
         self._x_start = now
         self._x_bytes = n
@@ -77,6 +81,8 @@ class NRF24L01Port:
             if not self._fast_reported:
                 self._check_rate(chip.clock.now_ns)
             self._x_start = None
+        if self._pending is not None:
+            self._apply()
         kind = self._kind
         self._kind = _IDLE
         if kind == _WRITE_PAYLOAD:
@@ -109,11 +115,11 @@ class NRF24L01Port:
         else:
             self._kind = _IGNORE
             if cmd == r.FLUSH_TX:
-                chip.flush_tx()
+                self._pending = (chip.flush_tx,)
             elif cmd == r.FLUSH_RX:
-                chip.flush_rx()
+                self._pending = (chip.flush_rx,)
             elif cmd == r.REUSE_TX_PL:
-                chip.reuse_tx_payload()
+                self._pending = (chip.reuse_tx_payload,)
             elif cmd != r.NOP:
                 chip.report(f"unknown SPI command 0x{cmd:02X} treated as NOP")
 
@@ -126,12 +132,18 @@ class NRF24L01Port:
             out = self._out[pos:pos + n]
             return out + _zeros(n - len(out)) if len(out) < n else out
         if kind == _WRITE_REG:
-            self.chip.write_register_bytes(self._reg, pos, data)
+            self._pending = (self.chip.write_register_bytes, self._reg, pos, data)
         elif kind == _WRITE_PAYLOAD:
             self._wbuf += data
         elif kind == _ACTIVATE and pos == 0:
-            self.chip.activate(data[0])
+            self._pending = (self.chip.activate, data[0])
         return _zeros(n)
+
+    def _apply(self) -> None:
+        """Carry out what the previous exchange clocked in (its last bit has arrived now)."""
+        action, *args = self._pending
+        self._pending = None
+        action(*args)
 
     def _check_rate(self, now: int) -> None:
         elapsed_ps = (now - self._x_start) * 1000
