@@ -703,8 +703,10 @@ class NRF24L01(RegisterChip):
         cfg = self._config()
         if packet.rf_channel != cfg.channel or packet.data_rate_bps != cfg.rate:
             return
+        # An ACK still arriving when ARD runs out is abandoned (§4.6 [EMU-REC]): the ARD event,
+        # scheduled when the packet went on air, fires first and ends the wait.
         start = packet.start_ns
-        if start < self._listen_start_ns or packet.end_ns >= self._ard_deadline_ns:
+        if start < self._listen_start_ns:
             return
         aw = cfg.aw
         if start + (packet.preamble_bits + 8 * aw) * cfg.bit_ns > self._listen_end_ns:
@@ -785,10 +787,9 @@ class NRF24L01(RegisterChip):
         if not length:
             return  # RX_PW = 0: the pipe receives nothing (§2.12)
         total = head + 8 * length + 8 * cfg.crc_bytes
-        if nbits < total:
-            return
         crc = cfg.crc
-        if crc is not None and crc.residue(bits, total):
+        if nbits < total or (crc is not None and crc.residue(bits, total)):
+            # a frame shorter than this pipe expects ends in noise: its CRC fails too
             self.stats.crc_failures += 1
             return
         if len(self._rx_fifo) >= r.FIFO_DEPTH:
