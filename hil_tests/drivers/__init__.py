@@ -1,0 +1,1 @@
+"""Driver tests: the firmware drivers against the emulated chips."""
