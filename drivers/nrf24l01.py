@@ -448,30 +448,25 @@ class NRF24L01Driver:
     def _receive_one(self) -> tuple[int, bytes] | None:
         irq = self.irq
         if irq is not None and irq.value and not self._rx_more:
-            return None  # IRQ high and the FIFO was empty after the last read
-        if self.settings.dynamic:
-            status, width = self.command(_R_RX_PL_WID, b"\xff")
-            width = width[0]
-        else:
-            status = self.command(_NOP)[0]
-            width = -1
+            return None  # IRQ high, and the RX FIFO was empty at the last look
+        # one frame clears RX_DR and shows STATUS as it was (RF24's whatHappened, §6.3); a
+        # payload that lands after it sets RX_DR again, so nothing is missed
+        status = self.write_register(_STATUS, _RX_DR)
         pipe = status >> 1 & 7
         if pipe == _RX_P_NO_EMPTY:
             self._rx_more = False
-            if status & _RX_DR:
-                self.write_register(_STATUS, _RX_DR)
             return None
-        if width < 0:
+        if self.settings.dynamic:
+            width = self.command(_R_RX_PL_WID, b"\xff")[1][0]
+            if not 1 <= width <= MAX_PAYLOAD:  # a corrupt length: flush (§4.8)
+                self.corrupt_payloads += 1
+                self.command(_FLUSH_RX)
+                self._rx_more = False
+                return None
+        else:
             width = self._pipe_width[pipe]
-        elif not 1 <= width <= MAX_PAYLOAD:  # a corrupt length: flush (§4.8)
-            self.corrupt_payloads += 1
-            self.command(_FLUSH_RX)
-            self.write_register(_STATUS, _RX_DR)
-            self._rx_more = False
-            return None
         payload = self.command(_R_RX_PAYLOAD, b"\xff" * width)[1]
-        after = self.write_register(_STATUS, _RX_DR)  # STATUS now shows the next head
-        self._rx_more = after >> 1 & 7 != _RX_P_NO_EMPTY
+        self._rx_more = True  # more may be queued: the next call looks
         return pipe, payload
 
     def _read_payload(self) -> bytes:

@@ -30,6 +30,7 @@ from ..radio import esb
 from ..radio.air import AirPacket, Medium
 from . import nrf24l01_regs as r
 from .base import RegisterChip
+from .nrf24l01_regs import CONFIG, FIFO_DEPTH, FIFO_STATUS, STATUS, STATUS_FLAGS
 from .nrf24l01_spi import NRF24L01Port
 
 US = 1000
@@ -67,6 +68,7 @@ def _fifo_status(reuse: bool, tx: int, rx: int) -> int:
 
 _FIFO_STATUS = tuple(tuple(tuple(_fifo_status(reuse, tx, rx) for rx in range(r.FIFO_DEPTH + 1))
                            for tx in range(r.FIFO_DEPTH + 1)) for reuse in (False, True))
+_RX_P_NO_EMPTY = r.RX_P_NO_EMPTY << 1
 _OFF, _STARTUP, _STANDBY_I, _STANDBY_II, _PTX, _PRX, _CARRIER = range(7)
 _ACTIVE = (_PTX, _PRX, _CARRIER)
 
@@ -112,7 +114,7 @@ class _Settings:
     """The radio settings the registers imply, derived once per register change."""
 
     __slots__ = ("ack_dpl", "ack_window_ns", "arc", "ard_ns", "aw", "bit_ns", "channel",
-                 "crc", "crc_bytes", "dpl", "en_aa", "en_ack_pay", "en_dyn_ack", "features",
+                 "crc_bytes", "dpl", "en_aa", "en_ack_pay", "en_dyn_ack", "features",
                  "pipe_address", "pipe_of", "rate", "rx_pw", "tx_address", "tx_dpl", "tx_esb",
                  "tx_power_dbm")
 
@@ -289,6 +291,10 @@ class NRF24L01(RegisterChip):
 
     def write_register_bytes(self, addr: int, offset: int, data: bytes) -> None:
         """W_REGISTER data bytes ``offset``.. of one frame (LSByte first)."""
+        if addr == r.STATUS and offset == 0 and len(data) == 1 and not data[0] & 0x80:
+            self._values[r.STATUS] &= ~(data[0] & r.STATUS_FLAGS)  # the W1C flags (§2.9)
+            self._refresh()
+            return
         reg = self.register_map.by_addr[addr]
         width = reg.width if reg is not None else 1
         if offset >= width:
@@ -403,7 +409,6 @@ class NRF24L01(RegisterChip):
         s.en_aa = v[r.EN_AA]
         crc_on = v[r.CONFIG] & r.EN_CRC or s.en_aa  # forced on by any EN_AA bit (§2.2)
         s.crc_bytes = (2 if v[r.CONFIG] & r.CRCO else 1) if crc_on else 0
-        s.crc = esb.CRC_BY_BYTES[s.crc_bytes]
         rf = v[r.RF_SETUP]
         if self.plus:
             s.rate = (250_000 if rf & r.RF_DR_LOW
@@ -445,11 +450,12 @@ class NRF24L01(RegisterChip):
     def _refresh(self) -> None:
         """STATUS, FIFO_STATUS and the IRQ pin after a change of flags, FIFOs or masks."""
         v = self._values
-        tx, rx = self._tx_fifo, self._rx_fifo
-        flags = v[r.STATUS] & r.STATUS_FLAGS
-        v[r.STATUS] = flags | (rx[0][0] << 1 if rx else r.RX_P_NO_EMPTY << 1) | (len(tx) >= 3)
-        v[r.FIFO_STATUS] = _FIFO_STATUS[self._reuse][len(tx)][len(rx)]
-        level = 0 if flags & ~v[r.CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
+        rx = self._rx_fifo
+        tx_level = len(self._tx_fifo)
+        flags = v[STATUS] & STATUS_FLAGS
+        v[STATUS] = flags | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY) | (tx_level >= FIFO_DEPTH)
+        v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
+        level = 0 if flags & ~v[CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
         if level != self._irq_level:
             self._irq_level = level
             if self._irq_pin is not None:
@@ -721,7 +727,7 @@ class NRF24L01(RegisterChip):
         total = esb.frame_bits(aw, length, cfg.crc_bytes)
         if nbits < total:
             return
-        if cfg.crc is not None and cfg.crc.residue(bits, total):
+        if esb.crc_fails(cfg.crc_bytes, bits, total):
             self.stats.crc_failures += 1
             return
         flags = r.TX_DS
@@ -787,8 +793,7 @@ class NRF24L01(RegisterChip):
         if not length:
             return  # RX_PW = 0: the pipe receives nothing (§2.12)
         total = head + 8 * length + 8 * cfg.crc_bytes
-        crc = cfg.crc
-        if nbits < total or (crc is not None and crc.residue(bits, total)):
+        if nbits < total or esb.crc_fails(cfg.crc_bytes, bits, total):
             # a frame shorter than this pipe expects ends in noise: its CRC fails too
             self.stats.crc_failures += 1
             return
@@ -904,9 +909,9 @@ class NRF24L01(RegisterChip):
         self._cuts[id(packet)] = (packet, now)
 
     def _received_bits(self, packet: AirPacket, bit_ns: int) -> int:
-        sender = packet.sender
-        if isinstance(sender, NRF24L01) and sender._cuts:
-            cut = sender._cuts.get(id(packet))
+        cuts = getattr(packet.sender, "_cuts", None)
+        if cuts and isinstance(packet.sender, NRF24L01):
+            cut = cuts.get(id(packet))
             if cut is not None and cut[0] is packet:
                 sent = (cut[1] - packet.start_ns) // bit_ns - packet.preamble_bits
                 return max(0, min(packet.nbits, sent))

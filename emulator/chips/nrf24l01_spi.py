@@ -22,9 +22,30 @@ from . import nrf24l01_regs as r
 if TYPE_CHECKING:
     from .nrf24l01 import NRF24L01
 
-_IDLE, _READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD, _ACTIVATE, _IGNORE = range(7)
-_READ_KINDS = (_READ, _READ_PAYLOAD)
+_IDLE, _READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD, _ACTIVATE, _IGNORE, _WIDTH = range(8)
+_READ_KINDS = (_READ, _READ_PAYLOAD, _WIDTH)
 _ZEROS = bytes(64)
+_BYTES = tuple(bytes((value,)) for value in range(256))
+
+
+def _kind(cmd: int) -> int:
+    """How a command byte's frame goes on (§1.3)."""
+    if cmd < r.W_REGISTER:
+        return _READ
+    if cmd < 0x40:
+        return _WRITE_REG
+    if cmd == r.R_RX_PAYLOAD:
+        return _READ_PAYLOAD
+    if cmd in (r.W_TX_PAYLOAD, r.W_TX_PAYLOAD_NOACK) or 0xA8 <= cmd <= 0xAF:
+        return _WRITE_PAYLOAD
+    if cmd == r.R_RX_PL_WID:
+        return _WIDTH
+    if cmd == r.ACTIVATE:
+        return _ACTIVATE
+    return _IGNORE
+
+
+_KIND_OF = tuple(_kind(cmd) for cmd in range(256))
 
 
 def _zeros(n: int) -> bytes:
@@ -58,8 +79,9 @@ class NRF24L01Port:
 
     def spi_exchange(self, data: bytes) -> bytes:
         now = self.chip.clock.now_ns
-        if self._x_start is not None and not self._fast_reported:
-            self._check_rate(now)
+        start = self._x_start
+        if start is not None and (now - start) * 1000 + 1000 < self._x_bytes * self._min_byte_ps:
+            self._too_fast(now)
         if self._pending is not None:
             self._apply()
         n = len(data)
@@ -68,18 +90,20 @@ class NRF24L01Port:
         if not n:
             return b""
         if self._kind == _IDLE:
-            status = self.chip.regs.values[r.STATUS]
+            status = _BYTES[self.chip.regs.values[r.STATUS]]
             self._begin(data[0])
             if n == 1:
-                return bytes((status,))
-            return bytes((status,)) + self._data(data[1:])
+                return status
+            return status + self._data(data[1:])
         return self._data(data)
 
     def spi_deselect(self) -> None:
         chip = self.chip
-        if self._x_start is not None:
-            if not self._fast_reported:
-                self._check_rate(chip.clock.now_ns)
+        start = self._x_start
+        if start is not None:
+            now = chip.clock.now_ns
+            if (now - start) * 1000 + 1000 < self._x_bytes * self._min_byte_ps:
+                self._too_fast(now)
             self._x_start = None
         if self._pending is not None:
             self._apply()
@@ -95,25 +119,18 @@ class NRF24L01Port:
         chip = self.chip
         self._cmd = cmd
         self._pos = 0
-        if cmd < r.W_REGISTER:
-            self._kind = _READ
+        kind = self._kind = _KIND_OF[cmd]
+        if kind == _READ:
             self._out = chip.register_bytes(cmd & r.REGISTER_MASK)
-        elif cmd < 0x40:
-            self._kind = _WRITE_REG
+        elif kind == _WRITE_REG:
             self._reg = cmd & r.REGISTER_MASK
-        elif cmd == r.R_RX_PAYLOAD:
-            self._kind = _READ_PAYLOAD
-            self._out = chip.rx_head_payload()
-        elif cmd == r.W_TX_PAYLOAD or cmd == r.W_TX_PAYLOAD_NOACK or 0xA8 <= cmd <= 0xAF:
-            self._kind = _WRITE_PAYLOAD
+        elif kind == _WRITE_PAYLOAD:
             self._wbuf = bytearray()
-        elif cmd == r.R_RX_PL_WID:
-            self._kind = _READ
-            self._out = bytes((chip.rx_payload_width(),))
-        elif cmd == r.ACTIVATE:
-            self._kind = _ACTIVATE
-        else:
-            self._kind = _IGNORE
+        elif kind == _READ_PAYLOAD:
+            self._out = chip.rx_head_payload()
+        elif kind == _WIDTH:
+            self._out = _BYTES[chip.rx_payload_width()]
+        elif kind == _IGNORE:
             if cmd == r.FLUSH_TX:
                 self._pending = (chip.flush_tx,)
             elif cmd == r.FLUSH_RX:
@@ -145,10 +162,11 @@ class NRF24L01Port:
         self._pending = None
         action(*args)
 
-    def _check_rate(self, now: int) -> None:
+    def _too_fast(self, now: int) -> None:
+        """The last exchange took less than its bytes need at the maximum SCK (the bus rounds
+        each exchange down to whole nanoseconds: one is allowed). Reported once."""
         elapsed_ps = (now - self._x_start) * 1000
-        # the bus rounds each exchange down to whole nanoseconds: allow one
-        if elapsed_ps + 1000 < self._x_bytes * self._min_byte_ps:
+        if not self._fast_reported:
             self._fast_reported = True
             limit = f"the {self.chip.spi_max_hz / 1e6:g} MHz maximum of the {self.chip.part}"
             if elapsed_ps <= 0:

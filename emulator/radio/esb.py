@@ -124,12 +124,14 @@ def _address_crc(address: int, address_bytes: int, crc_bytes: int) -> int:
     return crc.update_bytes(crc.init, address.to_bytes(address_bytes, "big"))
 
 
+@lru_cache(maxsize=1024)
 def encode(address: int, address_bytes: int, pcf: int | None, payload: bytes,
            crc_bytes: int) -> tuple[bytes, int]:
     """A frame's bits after the preamble, packed MSB first, and their number.
 
     ``address`` is the register value; its low ``address_bytes`` bytes go on air, the
-    highest-numbered byte first. ``pcf`` is None for a ShockBurst frame.
+    highest-numbered byte first. ``pcf`` is None for a ShockBurst frame. Frames that repeat
+    (ACKs, retransmissions) come from a cache.
     """
     address &= (1 << 8 * address_bytes) - 1
     crc = CRC_BY_BYTES[crc_bytes]
@@ -151,6 +153,13 @@ def encode(address: int, address_bytes: int, pcf: int | None, payload: bytes,
         nbits += crc.width
     pad = -nbits % 8
     return (value << pad).to_bytes((nbits + pad) // 8, "big"), nbits
+
+
+@lru_cache(maxsize=1024)
+def crc_fails(crc_bytes: int, bits: bytes, nbits: int) -> bool:
+    """True unless the first ``nbits`` bits end in a valid CRC of ``crc_bytes`` (cached)."""
+    crc = CRC_BY_BYTES[crc_bytes]
+    return crc is not None and crc.residue(bits, nbits) != 0
 
 
 def read_bits(bits: bytes, start: int, count: int) -> int:
