@@ -408,3 +408,20 @@ def test_original_carrier_detect_needs_128_us(clock, width, rate, detected):
     assert (medium.log[0].duration_ns >= 128 * US) == bool(detected)
     assert rx.r8(RPD) == detected
 
+
+
+def test_rx_dr_does_not_fire_again_for_payloads_already_queued(clock):
+    """§2.9 / §7.1 #4: reading a payload does not clear RX_DR; clearing RX_DR with more payloads
+    queued leaves IRQ high; only a new payload sets it again."""
+    medium = ScriptedMedium(clock)
+    tx, rx = _link(clock, medium)
+    _send(tx, b"one!")
+    _send(tx, b"two!")
+    assert rx.irq.value == 0
+    assert rx.read_payload(4) == b"one!"
+    assert rx.irq.value == 0 and rx.status() & RX_DR   # still set after the read
+    rx.wreg(STATUS, RX_DR)
+    assert rx.irq.value == 1 and rx.chip.rx_fifo_level == 1
+    assert rx.status() >> 1 & 7 == 0                  # the second payload still waits
+    _send(tx, b"new!")
+    assert rx.irq.value == 0

@@ -354,3 +354,29 @@ def test_power_down_cuts_the_packet_on_air(clock, medium):
     clock.advance(2000 * US)
     assert rx.chip.rx_fifo_level == 0 and rx.chip.stats.acks_sent == 0
     assert tx.chip.tx_fifo_level == 1 and not tx.status() & (TX_DS | MAX_RT)
+
+
+# -- REUSE_TX_PL (§1.3, §4.11, §9 #16) ----------------------------------------------------------
+def test_reuse_repeats_the_last_payload_per_pulse_and_while_ce_is_held(clock, medium):
+    tx = make_radio(clock, medium)
+    setup(tx, auto_ack=False, crc=1)
+    settle(clock)
+    tx.load(b"same")
+    tx.pulse()
+    clock.advance(1000 * US)
+    tx.cmd(0xE3)
+    tx.wreg(STATUS, TX_DS)
+    tx.pulse()                                  # one more copy per CE pulse
+    clock.advance(1000 * US)
+    assert len(medium.log) == 2 and medium.log[1].bits == medium.log[0].bits
+    tx.ce.value = 1                             # held high: repeated until CE drops
+    clock.advance(1000 * US)
+    tx.ce.value = 0
+    period = T_STBY2A_NS + toa_ns(5, 4, 1, 1_000_000, esb=False)
+    assert len(medium.log) == 2 + 1000 * US // period + (1000 * US % period > T_STBY2A_NS)
+    assert {p.bits for p in medium.log} == {medium.log[0].bits}
+    clock.advance(1000 * US)                    # the copy on air when CE fell completes
+    tx.load(b"next")                            # a new payload ends reuse
+    tx.pulse()
+    clock.advance(1000 * US)
+    assert esb.read_bytes(medium.log[-1].bits, 40, 4) == b"next"
