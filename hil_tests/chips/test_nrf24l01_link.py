@@ -425,3 +425,52 @@ def test_rx_dr_does_not_fire_again_for_payloads_already_queued(clock):
     assert rx.status() >> 1 & 7 == 0                  # the second payload still waits
     _send(tx, b"new!")
     assert rx.irq.value == 0
+
+
+def test_flush_rx_during_the_ack_cancels_it(clock):
+    medium = ScriptedMedium(clock)
+    tx, rx = _link(clock, medium, arc=0)
+    tx.load(b"kill")
+    tx.pulse()
+    data_end = clock.now_ns - 10 * US + T_STBY2A_NS + medium_toa(4)
+    clock.advance_to(data_end + 50 * US)         # the PRX is turning around for the ACK
+    rx.cmd(0xE2)
+    clock.advance(5000 * US)
+    assert rx.chip.stats.acks_sent == 0 and tx.status() & MAX_RT
+    assert any("FLUSH_RX during an ACK" in m for m in rx.chip.misuse.messages())
+    assert rx.chip.mode == "rx"
+
+
+def medium_toa(width: int) -> int:
+    return (8 * (1 + 5 + width + 2) + 9) * US      # 1 Mbps, 5-byte address, CRC-16
+
+
+def test_one_packet_at_a_time_per_receiver(clock):
+    medium = ScriptedMedium(clock)
+    a = make_radio(clock, medium, "a")
+    b = make_radio(clock, medium, "b")
+    rx = make_radio(clock, medium, "prx")
+    for radio in (a, b, rx):
+        setup(radio, **{**LINK, "auto_ack": False})
+    settle(clock)
+    listen(rx)
+    clock.advance(T_STBY2A_NS)
+    a.load(b"aaaa")
+    b.load(b"bbbb")
+    a.ce.value = 1
+    clock.advance(30 * US)                       # b starts while a's packet is on air
+    b.ce.value = 1
+    clock.advance(1000 * US)
+    assert _drain(rx) == [(0, b"aaaa")]
+
+
+def test_ack_payload_to_a_transmitter_without_dynamic_payloads_fails(clock):
+    """§4.9: ACK payloads need DPL on the PTX's pipe 0; without it the PTX expects an empty ACK,
+    the ACK's CRC does not check out and the PTX retries until MAX_RT (docs choice 14)."""
+    medium = ScriptedMedium(clock)
+    tx, rx = _link(clock, medium, rx_options={"ack_payloads": True}, ard_us=1500, arc=2)
+    rx.wreg(0x1D, 0x06)                          # EN_DPL + EN_ACK_PAY, pipe 0 stays static
+    rx.load(b"lost", opcode=0xA8)
+    assert _send(tx, b"data") & MAX_RT
+    assert rx.chip.stats.received == 1 and rx.chip.stats.duplicates >= 1
+    assert tx.chip.stats.crc_failures >= 2 and tx.chip.stats.acks_received == 0

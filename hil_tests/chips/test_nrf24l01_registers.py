@@ -284,6 +284,8 @@ def test_activate_unlocks_and_relocks_the_original_parts_features(clock):
     radio.cmd(0x50, 0x42)                # another key does nothing
     assert radio.rreg(FEATURE) == b"\x00"
     assert len(radio.chip.misuse.records) == 3
+    radio.cmd(0x50, 0x73)                # unlocked again: the stored value is back
+    assert radio.rreg(FEATURE) == b"\x05"
 
 
 def test_activate_is_a_nop_on_the_plus(radio):
@@ -369,3 +371,15 @@ def test_map_size_and_access_kinds_are_consistent():
         assert regmap.size == 0x20
         kinds = {r.access for r in regmap}
         assert kinds == {Access.RW, Access.RO, Access.W1C}
+
+
+def test_docs_coverage_tables_are_the_declared_maps():
+    from pathlib import Path
+
+    text = (Path(__file__).parents[2] / "docs" / "chips" / "nrf24l01.md").read_text()
+    assert regs.PLUS_MAP.markdown_table() in text
+    original = regs.ORIGINAL_MAP.markdown_table().splitlines()
+    differing = [row for row, plus in zip(original, regs.PLUS_MAP.markdown_table().splitlines(),
+                                          strict=True) if row != plus]
+    assert len(differing) == 2
+    assert "\n".join(original[:2] + differing) in text

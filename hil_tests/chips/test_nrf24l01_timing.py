@@ -380,3 +380,37 @@ def test_reuse_repeats_the_last_payload_per_pulse_and_while_ce_is_held(clock, me
     tx.pulse()
     clock.advance(1000 * US)
     assert esb.read_bytes(medium.log[-1].bits, 40, 4) == b"next"
+
+
+@pytest.mark.parametrize(("rate", "ard_us", "largest"), [
+    (250_000, 750, 10), (250_000, 1000, 18), (250_000, 1250, 25), (1_000_000, 250, 5),
+    (2_000_000, 250, 20)])
+def test_largest_ack_payload_that_fits_before_ard(clock, medium, rate, ard_us, largest):
+    """The ACK must end before ARD runs out: 130 us + T_ACK(n) < ARD (docs choice 15)."""
+    def toa(n):
+        return toa_ns(5, n, 2, rate)
+
+    assert T_STBY2A_NS + toa(largest) < ard_us * US <= T_STBY2A_NS + toa(largest + 1)
+    for size, acked in ((largest, True), (largest + 1, False)):
+        if size > 32:
+            continue
+        clock_ = VirtualClock()
+        medium_ = ScriptedMedium(clock_)
+        tx, rx = _pair(clock_, medium_, rate=rate, ard_us=ard_us, arc=0, dynamic=True,
+                       ack_payloads=True)
+        rx.load(bytes(size), opcode=0xA8)
+        tx.load(b"q")
+        tx.pulse()
+        clock_.advance(10_000 * US)
+        assert bool(tx.status() & TX_DS) == acked, size
+
+
+def test_prim_rx_is_sampled_again_when_a_transmission_ends_with_ce_high(clock, medium):
+    tx, _rx = _pair(clock, medium, width=4)
+    tx.load(b"last")
+    tx.ce.value = 1
+    clock.advance(T_STBY2A_NS + 20 * US)
+    tx.wreg(CONFIG, tx.r8(CONFIG) | PRIM_RX)   # during the transaction (reported)
+    assert tx.chip.mode == "tx"
+    clock.advance(1000 * US)
+    assert tx.status() & TX_DS and tx.chip.mode == "rx"
