@@ -58,7 +58,6 @@ OSCILLATORS = ("crystal", "external")
 _NEVER = 1 << 62
 
 
-
 def _fifo_status(reuse: bool, tx: int, rx: int) -> int:
     """FIFO_STATUS for a TX FIFO of ``tx`` and an RX FIFO of ``rx`` entries (§2.13)."""
     return ((r.TX_REUSE if reuse else 0) | (r.FIFO_TX_FULL if tx >= r.FIFO_DEPTH else 0)
@@ -176,7 +175,6 @@ class NRF24L01(RegisterChip):
         self._awaiting_ack = False
         self._listen_start_ns = 0
         self._listen_end_ns = 0
-        self._ard_deadline_ns = 0
         self._on_air: AirPacket | None = None
         self._cuts: dict[int, tuple[AirPacket, int]] = {}
         # PRX
@@ -184,7 +182,6 @@ class NRF24L01(RegisterChip):
         self._rx_busy_until_ns = 0
         self._ack_start_ns = 0
         self._ack_end_ns = 0  # an ACK is under way (turnaround or on air) while now < this
-        self._stop_after_ack = False
         self._last_rx: list[tuple[int, int] | None] = [None] * r.PIPES
         self._ack_sent: list[TxEntry | None] = [None] * r.PIPES
         self.port = NRF24L01Port(self)
@@ -579,17 +576,17 @@ class NRF24L01(RegisterChip):
                 self._tx_blocked = False  # a CE rising edge restarts after MAX_RT (§3.4)
             if phase == _STANDBY_I:
                 self._leave_standby(by_ce=True)
+            elif phase == _PRX and self._ack_start_ns <= now < self._ack_end_ns:
+                self._cancel_timer()  # back high during the ACK: no standby at its end
             return
         if phase == _STANDBY_II:
             self._phase = _STANDBY_I
         elif phase == _PRX:
             if now >= self._ack_end_ns:
                 self._end_rx()
-            elif now < self._ack_start_ns:
-                self._stop_after_ack = True  # the ACK still goes out, then standby (§9)
-            else:
-                self._cancel_timer()
+            elif now >= self._ack_start_ns:  # the ACK on air completes, then standby
                 self._timer = self.clock.schedule_at(self._ack_end_ns, self._end_rx)
+            # during the turnaround the ACK still goes out: _send_ack looks at CE
         elif phase == _PTX:
             rise = self._tx_pulse_rise_ns
             if rise is not None and now < self._air_start_ns and now - rise < T_HCE_NS:
@@ -666,8 +663,7 @@ class NRF24L01(RegisterChip):
             self._awaiting_ack = True
             self._listen_start_ns = end + T_STBY2A_NS
             self._listen_end_ns = self._listen_start_ns + cfg.ack_window_ns
-            self._ard_deadline_ns = end + cfg.ard_ns
-            self._timer = self.clock.schedule_at(self._ard_deadline_ns, self._ard_expired)
+            self._timer = self.clock.schedule_at(end + cfg.ard_ns, self._ard_expired)
         else:
             self._timer = self.clock.schedule_at(end, self._sent_without_ack)
         self.medium.transmit(packet)
@@ -717,7 +713,8 @@ class NRF24L01(RegisterChip):
         aw = cfg.aw
         if start + (packet.preamble_bits + 8 * aw) * cfg.bit_ns > self._listen_end_ns:
             return  # the address came too late for the ACK window
-        nbits = self._received_bits(packet, cfg.bit_ns)
+        cut = self._cut_at(packet)
+        nbits = packet.nbits if cut is None else self._bits_before(packet, cut, cfg.bit_ns)
         if nbits < 8 * aw + esb.PCF_BITS or esb.read_bits(bits, 0, 8 * aw) != \
                 cfg.pipe_address[0]:
             return
@@ -725,23 +722,18 @@ class NRF24L01(RegisterChip):
         if length > MAX_PAYLOAD:
             return
         total = esb.frame_bits(aw, length, cfg.crc_bytes)
-        if nbits < total:
-            return
-        if esb.crc_fails(cfg.crc_bytes, bits, total):
+        if nbits < total or esb.crc_fails(cfg.crc_bytes, bits, total):
             self.stats.crc_failures += 1
             return
-        flags = r.TX_DS
-        if length and cfg.en_ack_pay:
+        if length and cfg.en_ack_pay:  # the ACK's payload lands on pipe 0 with RX_DR (§4.9)
             if len(self._rx_fifo) >= r.FIFO_DEPTH:
                 self.stats.rx_fifo_full_drops += 1
                 return
             self._rx_fifo.append((0, esb.read_bytes(bits, 8 * aw + esb.PCF_BITS, length)))
-            flags |= r.RX_DR
+            self._values[r.STATUS] |= r.RX_DR
         self._cancel_timer()
         self._awaiting_ack = False
         self.stats.acks_received += 1
-        if flags & r.RX_DR:
-            self._values[r.STATUS] |= r.RX_DR
         self._tx_done()
 
     # -- PRX --------------------------------------------------------------------------------------
@@ -749,7 +741,6 @@ class NRF24L01(RegisterChip):
         self._phase = _PRX
         self._rx_since_ns = now + T_STBY2A_NS
         self._ack_end_ns = 0
-        self._stop_after_ack = False
         self._values[r.RPD] = 0  # the detector starts each RX period at 0 (§2.11)
 
     def _end_rx(self) -> None:
@@ -762,14 +753,15 @@ class NRF24L01(RegisterChip):
         cfg = self._config()
         if packet.rf_channel != cfg.channel:
             return
+        cut = self._cut_at(packet)
         if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
-            self._detect_power(packet)
+            self._detect_power(packet.start_ns, packet.end_ns if cut is None else cut)
         start = packet.start_ns
         if packet.data_rate_bps != cfg.rate or start < self._rx_since_ns \
                 or start < self._rx_busy_until_ns:
             return
         aw = cfg.aw
-        nbits = self._received_bits(packet, cfg.bit_ns)
+        nbits = packet.nbits if cut is None else self._bits_before(packet, cut, cfg.bit_ns)
         if nbits < 8 * aw:
             return
         pipe = cfg.pipe_of.get(esb.read_bits(bits, 0, 8 * aw))
@@ -853,28 +845,26 @@ class NRF24L01(RegisterChip):
         self._rx_since_ns = self._ack_end_ns + T_STBY2A_NS
         self._on_air = packet
         self.stats.acks_sent += 1
-        if self._stop_after_ack or not self._ce:
-            self._timer = self.clock.schedule_at(self._ack_end_ns, self._end_rx)
-        else:
-            self._timer = None
+        self._timer = (None if self._ce
+                       else self.clock.schedule_at(self._ack_end_ns, self._end_rx))
         self.medium.transmit(packet)
 
     def _abort_ack(self) -> None:
         self._cancel_timer()
         self._cut_transmission()
         self._ack_end_ns = 0
-        if self._stop_after_ack or not self._ce:
+        if not self._ce:
             self._end_rx()
         else:
             self._rx_since_ns = self.clock.now_ns + T_STBY2A_NS
 
     # -- power detector ---------------------------------------------------------------------------
-    def _detect_power(self, packet: AirPacket) -> None:
+    def _detect_power(self, start_ns: int, end_ns: int) -> None:
         """RPD (+) / CD (original): in-channel power long enough in a settled RX (§2.11)."""
         valid_from = self._rx_since_ns + RPD_AGC_NS
         if valid_from >= _NEVER:
             return
-        present = packet.end_ns - max(packet.start_ns, valid_from)
+        present = end_ns - max(start_ns, valid_from)
         if present >= (RPD_MIN_NS if self.plus else CD_MIN_NS):
             self._values[r.RPD] = 1
 
@@ -908,14 +898,20 @@ class NRF24L01(RegisterChip):
         self._cuts = {k: v for k, v in self._cuts.items() if v[0].end_ns > now}
         self._cuts[id(packet)] = (packet, now)
 
-    def _received_bits(self, packet: AirPacket, bit_ns: int) -> int:
+    @staticmethod
+    def _cut_at(packet: AirPacket) -> int | None:
+        """When the sender stopped this packet early, or None."""
         cuts = getattr(packet.sender, "_cuts", None)
         if cuts and isinstance(packet.sender, NRF24L01):
             cut = cuts.get(id(packet))
             if cut is not None and cut[0] is packet:
-                sent = (cut[1] - packet.start_ns) // bit_ns - packet.preamble_bits
-                return max(0, min(packet.nbits, sent))
-        return packet.nbits
+                return cut[1]
+        return None
+
+    @staticmethod
+    def _bits_before(packet: AirPacket, cut_ns: int, bit_ns: int) -> int:
+        sent = (cut_ns - packet.start_ns) // bit_ns - packet.preamble_bits
+        return max(0, min(packet.nbits, sent))
 
     def on_air(self, packet: AirPacket, bits: bytes, rx_power_dbm: float) -> None:
         """The medium delivers a packet's bits at its end (AirReceiver)."""

@@ -474,3 +474,21 @@ def test_ack_payload_to_a_transmitter_without_dynamic_payloads_fails(clock):
     assert _send(tx, b"data") & MAX_RT
     assert rx.chip.stats.received == 1 and rx.chip.stats.duplicates >= 1
     assert tx.chip.stats.crc_failures >= 2 and tx.chip.stats.acks_received == 0
+
+
+@pytest.mark.parametrize(("on_air_us", "detected"), [(30, 0), (50, 1)])
+def test_rpd_needs_40_us_of_carrier(clock, on_air_us, detected):
+    medium = ScriptedMedium(clock)
+    carrier = make_radio(clock, medium, "carrier")
+    near = make_radio(clock, medium, "near")
+    setup(carrier, auto_ack=False)
+    setup(near)
+    settle(clock)
+    listen(near)
+    clock.advance(T_STBY2A_NS + 100 * US)
+    carrier.wreg(RF_SETUP, carrier.r8(RF_SETUP) | 0x80)
+    carrier.ce.value = 1
+    clock.advance(T_STBY2A_NS + on_air_us * US)   # the carrier is cut when CE falls
+    carrier.ce.value = 0
+    clock.advance(2000 * US)
+    assert near.r8(RPD) == detected

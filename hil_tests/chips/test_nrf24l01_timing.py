@@ -414,3 +414,17 @@ def test_prim_rx_is_sampled_again_when_a_transmission_ends_with_ce_high(clock, m
     assert tx.chip.mode == "tx"
     clock.advance(1000 * US)
     assert tx.status() & TX_DS and tx.chip.mode == "rx"
+
+
+@pytest.mark.parametrize("back_at_us", [50, 150])   # in the turnaround, during the ACK
+def test_ce_back_high_during_the_ack_keeps_the_prx_listening(clock, medium, back_at_us):
+    tx, rx = _pair(clock, medium, width=4)
+    tx.load(b"ping")
+    tx.pulse()
+    data_end = clock.now_ns - 10 * US + T_STBY2A_NS + toa_ns(5, 4, 2, 1_000_000)
+    clock.advance_to(data_end + 20 * US)
+    rx.ce.value = 0
+    clock.advance_to(data_end + back_at_us * US)
+    rx.ce.value = 1
+    clock.advance(1000 * US)
+    assert tx.status() & TX_DS and rx.chip.mode == "rx"
