@@ -875,9 +875,12 @@ class NRF24L01(RegisterChip):
         self._timer = self.clock.schedule_at(self._air_start_ns, self._carrier_piece)
 
     def _carrier_piece(self) -> None:
+        """One piece of carrier: no data, so constant 0 bits for its length, no preamble."""
         cfg = self._config()
-        packet = AirPacket(self, cfg.channel, cfg.rate, b"", 0, self.clock.now_ns,
-                           CARRIER_CHUNK_NS, cfg.tx_power_dbm, preamble_bits=0)
+        nbits = CARRIER_CHUNK_NS // cfg.bit_ns
+        packet = AirPacket(self, cfg.channel, cfg.rate, bytes((nbits + 7) // 8), nbits,
+                           self.clock.now_ns, CARRIER_CHUNK_NS, cfg.tx_power_dbm,
+                           preamble_bits=0)
         self._on_air = packet
         self._timer = self.clock.schedule_at(packet.end_ns, self._carrier_piece)
         self.medium.transmit(packet)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from drivers.nrf24l01 import (
@@ -16,6 +17,7 @@ from drivers.nrf24l01 import (
 from emulator.board import Board
 from emulator.chips.nrf24l01 import NRF24L01
 from emulator.clock import VirtualClock
+from emulator.radio.channel import RadioChannel
 from hil_tests.chips.test_nrf24l01_rig import ScriptedMedium
 
 US = 1000
@@ -335,10 +337,15 @@ def _user_space_pair(clock, medium):
     return air, ground, sender, receiver
 
 
-def test_user_space_radios_exchange_packets_with_acks(clock, medium):
-    """The bar: two radios driven by ordinary user-space code exchange packets with ACKs. The
-    radios are 5 m apart on a lossless medium (every packet and ACK arrives)."""
-    air, ground, sender, receiver = _user_space_pair(clock, medium)
+def _five_metres(clock):
+    return RadioChannel(clock, np.random.SeedSequence(2015), distance_m=5.0)
+
+
+def test_user_space_radios_exchange_packets_with_acks(clock):
+    """The bar: two radios 5 m apart on the calibrated channel, driven by ordinary user-space
+    code, exchange packets with ACKs."""
+    channel = _five_metres(clock)
+    air, ground, sender, receiver = _user_space_pair(clock, channel)
     for radio in (sender, receiver):
         radio.begin(40, ADDRESS, 12)
     receiver.listen()
@@ -347,14 +354,17 @@ def test_user_space_radios_exchange_packets_with_acks(clock, medium):
         assert sender.write(f"attitude {i:03d}".encode()[:12])
         received.append(receiver.read())
     assert received == [f"attitude {i:03d}".encode()[:12] for i in range(20)]
-    assert ground.chip.stats.acks_sent == 20 and air.chip.stats.acks_received == 20
+    assert air.chip.stats.acks_received == 20
+    assert ground.chip.stats.acks_sent == 20 + ground.chip.stats.duplicates
+    assert channel.stats.deliveries >= 40
     assert air.board.misuse.records == [] and ground.board.misuse.records == []
 
 
-def test_a_radio_on_another_channel_hears_nothing_and_the_sender_reports_max_rt(clock, medium):
+def test_a_radio_on_another_channel_hears_nothing_and_the_sender_reports_max_rt(clock):
     """The bar: MAX_RT comes after ARC retries, at (ARC + 1) (130 us + T_OA + ARD) after the CE
     edge (§4.4), computed here from the settings."""
-    air, ground, sender, receiver = _user_space_pair(clock, medium)
+    channel = _five_metres(clock)
+    air, ground, sender, receiver = _user_space_pair(clock, channel)
     sender.begin(40, ADDRESS, 12)
     receiver.begin(41, ADDRESS, 12)
     receiver.listen()
@@ -368,7 +378,9 @@ def test_a_radio_on_another_channel_hears_nothing_and_the_sender_reports_max_rt(
     expected_ns = round((arc + 1) * (130 + toa_us + ard_us) * US)
     assert falls[0] - rises[0] == expected_ns
     assert air.chip.regs.values[0x08] == 0x10 | arc
-    assert len([p for p in medium.log if p.sender is air.chip]) == arc + 1
+    assert air.chip.stats.packets_sent == arc + 1
+    assert channel.stats.deliveries == arc + 1       # every copy reached the other radio ...
+    assert ground.chip.stats.crc_failures == 0       # ... which ignored it: wrong RF channel
 
 
 def test_the_driver_reports_max_rt_in_the_time_the_datasheet_implies(clock, medium):
@@ -381,3 +393,19 @@ def test_the_driver_reports_max_rt_in_the_time_the_datasheet_implies(clock, medi
     implied_ns = round(4 * (130 + toa + 1500) * US)
     upload_ns = 13 * 8 * 1000 // 8          # 13 bytes at 8 MHz
     assert implied_ns + upload_ns <= result.elapsed_ns <= implied_ns + upload_ns + 40 * US
+
+
+def test_far_beyond_sensitivity_bit_errors_fail_the_crc(clock):
+    """At 900 m the calibrated channel's mean power is below the -94 dBm sensitivity: packets
+    arrive with bit errors, the chip rejects them on their CRC, and the driver retries."""
+    channel = RadioChannel(clock, np.random.SeedSequence(7), distance_m=900.0)
+    tx, rx = _link(clock, channel, retries=15)
+    results, got = [], []
+    for i in range(30):
+        results.append(tx.radio.send(bytes([i]) * 12))
+        while (packet := rx.radio.receive()) is not None:
+            got.append(packet[1])
+    assert channel.stats.corrupted > 0 and rx.chip.stats.crc_failures > 0
+    assert sum(r.retransmits for r in results) > 0
+    delivered = [bytes([i]) * 12 for i, r in enumerate(results) if r.ok]
+    assert set(delivered) <= set(got)                  # TX_DS only for what arrived intact
