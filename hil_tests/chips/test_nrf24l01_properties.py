@@ -71,6 +71,10 @@ def _check_invariants(radio) -> None:
     assert all(len(payload) <= 32 for _, payload in chip._rx_fifo)
 
 
+# at least this many examples; more under the suite's long profile
+STREAMS = max(200, settings.default.max_examples)
+LOSS_PATTERNS = max(80, settings.default.max_examples)
+
 FILL_RX = [("wait", 2000), ("partner", 4, False), ("wait", 1000), ("partner", 8, False),
            ("wait", 1000), ("partner", 32, False), ("wait", 2000), ("partner", 4, False),
            ("wait", 3000)]
@@ -80,7 +84,7 @@ TX_PATHS = [("ce", 0), ("power", 0x08), ("load", b"abc", 0xB0), ("load", b"def",
             ("spi", 0xE3, b""), ("ce", 0), ("ce", 1), ("wait", 3000)]
 
 
-@settings(max_examples=200)
+@settings(max_examples=STREAMS)
 @example(("listen", 4, True), FILL_RX, "nrf24l01+")
 @example(("listen", 4, True), FILL_RX, "nrf24l01")
 @example(("listen", 4, True), TX_PATHS, "nrf24l01+")
@@ -124,7 +128,7 @@ def test_arbitrary_command_streams_keep_the_invariants(first, ops, variant):
         _check_invariants(dut)
 
 
-@settings(max_examples=80)
+@settings(max_examples=LOSS_PATTERNS)
 @given(st.sets(st.integers(0, 60)), st.integers(1, 6), st.integers(0, 4))
 def test_esb_delivers_at_most_once_in_order_and_whenever_tx_ds(drops, count, arc):
     clock = VirtualClock()
