@@ -15,6 +15,7 @@ from .chips.adxl345 import ADXL345
 from .chips.base import I2CRegisterPort
 from .chips.hmc5883l import HMC5883L
 from .chips.l3g4200d import L3G4200D
+from .chips.nrf24l01 import NRF24L01
 from .clock import LocalClock, VirtualClock
 from .errors import MisuseLog, check_choice
 from .i2c import I2CTiming
@@ -113,4 +114,12 @@ def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
     gyro.connect_pin("DRDY", uav.pin("L3G_DRDY"))
     bus.attach(gyro.i2c_address, gyro.i2c_port())
     rig.chips["l3g4200d"] = gyro
+
+    for board, name in ((uav, "nrf24l01"), (ground, "nrf24l01_ground")):
+        radio = NRF24L01(board.clock, channel, name=name, misuse=misuse,
+                         rng=component_rng(seed, name))
+        board.spi(0).attach(0, radio.port, mode=0)
+        radio.connect_pin("CE", board.pin("NRF_CE"))
+        radio.connect_pin("IRQ", board.pin("NRF_IRQ"))
+        rig.chips[name] = radio
     return rig

@@ -97,6 +97,11 @@ class SPIBus:
     def chip_selects(self) -> list[int]:
         return sorted(self._slots)
 
+    @property
+    def devices(self) -> dict[int, SPITarget]:
+        """The device on each wired chip select."""
+        return {cs: slot.device for cs, slot in sorted(self._slots.items())}
+
     def enable_log(self, enabled: bool = True) -> None:
         """Record (cs, start_ns, end_ns, mosi, miso) of every exchange in ``self.log``."""
         self.log = [] if enabled else None

@@ -25,7 +25,8 @@ def main(args: argparse.Namespace) -> int:
                                 sorted(bus.devices.items())) or "no devices"
             print(f"  i2c{number} ({bus.timing.name}): {devices}")
         for number, bus in board.spi_buses.items():
-            print(f"  spi{number} ({bus.hz / 1e6:g} MHz): chip selects {bus.chip_selects}")
+            devices = ", ".join(f"CS{cs} {_part(d)}" for cs, d in bus.devices.items())
+            print(f"  spi{number} ({bus.hz / 1e6:g} MHz): {devices or 'no devices'}")
         for number, uart in board.uarts.items():
             print(f"  uart{number}: {uart.format}")
         for name, pin in sorted(board.pins.items()):
