@@ -32,6 +32,7 @@ from . import telemetry
 from .acquisition import mean_filter
 from .hal import Clock, Compute, Delay, DirectCompute
 from .l3g4200d import SENSITIVITY_DPS
+from .radio_link import RadioLink
 from .scheduler import FrameScheduler, FrameTiming
 from .telemetry import Status
 
@@ -89,6 +90,7 @@ class FirmwareSettings:
     sensors: SensorRates = field(default_factory=SensorRates)
     accel_mag_attitude: bool = False  # the section 3.3 attitude computed every frame too
     transmit: bool = True
+    radio: RadioLink = field(default_factory=RadioLink)
 
 
 @dataclass(frozen=True)
@@ -97,7 +99,7 @@ class Calibration:
 
     accel: Any = None  # PerAxisCalibration: output in LSB at 256 LSB/g (eq. 3)
     gyro: Any = None  # GyroBiasCalibration in LSB (eq. 4)
-    mag: Any = None  # PerAxisCalibration (eq. 7)
+    mag: Any = None  # per-axis min/max fit in gauss (eq. 7)
 
     @property
     def complete(self) -> bool:
@@ -128,7 +130,7 @@ class FrameRecord:
     retransmits: int
     gyro_rad_s: tuple[float, float, float]
     accel_g: tuple[float, float, float]
-    mag_counts: tuple[float, float, float]
+    mag_gauss: tuple[float, float, float]
 
 
 class UAVFirmware:
@@ -156,6 +158,7 @@ class UAVFirmware:
         self.previous_overrun = False
         self._window: dict[str, deque] = {}
         self._gyro_scale = math.radians(1.0)
+        self._mag_scale = 1.0 / self.settings.sensors.mag_gain
 
     # -- boot -----------------------------------------------------------------------------------
     def boot(self) -> None:
@@ -173,9 +176,11 @@ class UAVFirmware:
         self._gyro_scale = math.radians(SENSITIVITY_DPS[s.gyro_full_scale_dps])
         if self.radio is not None and self.settings.transmit:
             self.radio.init()
+            self.radio.configure(**self.settings.radio.as_kwargs())
         self.window_reset()
         a, _, m = self._acquire()[0]
-        a, _, m = self.calibration.apply(a, (0.0, 0.0, 0.0), m)
+        r = self._mag_scale
+        a, _, m = self.calibration.apply(a, (0.0, 0.0, 0.0), (m[0] * r, m[1] * r, m[2] * r))
         self.filter.align(a, m)
         self.scheduler.start()
 
@@ -227,7 +232,9 @@ class UAVFirmware:
         start = scheduler.begin_frame()
         (a_raw, g_raw, m_raw), read_times, status = self._acquire()
         t_acq = clock.monotonic_ns()
-        a, g, m = run("calibrate", self.calibration.apply, a_raw, g_raw, m_raw)
+        r = self._mag_scale
+        m_gauss = (m_raw[0] * r, m_raw[1] * r, m_raw[2] * r)
+        a, g, m = run("calibrate", self.calibration.apply, a_raw, g_raw, m_gauss)
         k = self._gyro_scale
         gyro = (g[0] * k, g[1] * k, g[2] * k)
         q = run("attitude", self.filter.update, gyro, a, m)
@@ -254,6 +261,6 @@ class UAVFirmware:
         record = FrameRecord(
             self.seq, timing, t_acq - start, t_fuse - t_acq, t_tx - t_fuse, read_times,
             (pitch, roll, yaw), q, int(status), tx_ok, retransmits, gyro,
-            tuple(v / ACCEL_FULL_RES_LSB_PER_G for v in a), m)
+            tuple(v / ACCEL_FULL_RES_LSB_PER_G for v in a), m_gauss)
         self.seq = (self.seq + 1) % telemetry.SEQ_MODULUS
         return record
