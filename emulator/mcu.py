@@ -151,6 +151,7 @@ class Arithmetic:
     """How the firmware's real-number code is compiled: which library, which precision."""
 
     name: str
+    precision: str  # "single", "single-double-libm" or "double"
     description: str
     operand_class: str
     cycles: Mapping[str, Cycles]
@@ -158,24 +159,28 @@ class Arithmetic:
 
 
 ARITHMETICS: dict[str, Arithmetic] = {a.name: a for a in (
-    Arithmetic("gcc-single", "GCC soft-float single precision (libgcc + newlib-nano, sinf etc.)",
+    Arithmetic("gcc-single", "single",
+               "GCC soft-float single precision (libgcc + newlib-nano, sinf etc.)",
                "soft-single", _GCC_SINGLE, "timing-notes 2.1 [M]"),
-    Arithmetic("gcc-single-double-libm",
+    Arithmetic("gcc-single-double-libm", "single-double-libm",
                "GCC single-precision arithmetic calling the double library (sqrt, atan2, asin "
                "without the f suffix)", "soft-single", _double_library(_GCC_SINGLE),
                "timing-notes 2.1 [M]; conversions [E]"),
-    Arithmetic("gcc-double", "GCC soft-float double precision throughout", "soft-double",
-               _GCC_DOUBLE, "timing-notes 2.1 [M]"),
-    Arithmetic("keil-single", "Keil MDK fplib single precision (figures inferred, from RAM)",
+    Arithmetic("gcc-double", "double", "GCC soft-float double precision throughout",
+               "soft-double", _GCC_DOUBLE, "timing-notes 2.1 [M]"),
+    Arithmetic("keil-single", "single",
+               "Keil MDK fplib single precision (figures inferred, from RAM)",
                "soft-single", _KEIL_SINGLE, "timing-notes 2.1 [S2]"),
-    Arithmetic("qfplib-single", "Qfplib-M3 single precision (from RAM)", "soft-single",
-               _QFPLIB_SINGLE, "timing-notes 2.1 [S2]"),
-    Arithmetic("fpv4-single", "Cortex-M4F FPv4-SP hardware single precision, newlib-nano libm",
+    Arithmetic("qfplib-single", "single", "Qfplib-M3 single precision (from RAM)",
+               "soft-single", _QFPLIB_SINGLE, "timing-notes 2.1 [S2]"),
+    Arithmetic("fpv4-single", "single",
+               "Cortex-M4F FPv4-SP hardware single precision, newlib-nano libm",
                "fpu", _FPV4_SINGLE, "timing-notes 2.1 [S6], [M]"),
-    Arithmetic("fpv4-single-double-libm",
+    Arithmetic("fpv4-single-double-libm", "single-double-libm",
                "FPv4-SP single-precision arithmetic calling the software double library",
                "fpu", _fpv4_double_library(), "timing-notes 2.1 [S6], 2.3 [M]"),
-    Arithmetic("fpv4-double", "double precision on the M4F: software (libgcc), no double FPU",
+    Arithmetic("fpv4-double", "double",
+               "double precision on the M4F: software (libgcc), no double FPU",
                "soft-double", _M4_SOFT_DOUBLE, "timing-notes 2.1, 2.3 [M]"),
 )}
 
@@ -191,25 +196,27 @@ class Core:
     default_wait_states: int  # what code sees (an ART accelerator hides the flash latency)
     max_modelled_wait_states: int
     arithmetics: tuple[str, ...]
-    float_presets: Mapping[str, str]  # "single"/"double" -> arithmetic name
+    float_presets: Mapping[str, str]  # precision -> arithmetic name
     source: str = ""
 
 
 CORES: dict[str, Core] = {c.name: c for c in (
     Core("stm32f103-72", 72_000_000, False, 2, 2, 2,
          ("gcc-single", "gcc-single-double-libm", "gcc-double", "keil-single", "qfplib-single"),
-         {"single": "gcc-single", "double": "gcc-double"},
+         {"single": "gcc-single", "single-double-libm": "gcc-single-double-libm",
+          "double": "gcc-double"},
          source="Cortex-M3, no FPU; RM0008 3.3.3: two flash wait states for 48-72 MHz"),
     Core("stm32f407-168", 168_000_000, True, 5, 0, 0,
          ("fpv4-single", "fpv4-single-double-libm", "fpv4-double"),
-         {"single": "fpv4-single", "double": "fpv4-double"},
+         {"single": "fpv4-single", "single-double-libm": "fpv4-single-double-libm",
+          "double": "fpv4-double"},
          source="Cortex-M4F with FPv4-SP; RM0090 3.5.1: five wait states at 168 MHz, hidden "
                 "by the ART accelerator and prefetch (timing-notes 2.3)"),
 )}
 
 
 def arithmetic_for(core: str, precision: str) -> str:
-    """The arithmetic a core uses for ``precision`` 'single' or 'double' (``--float``)."""
+    """The arithmetic ``core`` uses for ``precision``: 'single', 'single-double-libm', 'double'."""
     check_choice("core", core, CORES)
     presets = CORES[core].float_presets
     check_choice("float", precision, presets)
@@ -282,6 +289,7 @@ class MCU:
         self.core = spec
         self.cpu_hz = spec.cpu_hz
         self.table = CycleTable.build(spec, ARITHMETICS[arithmetic], optimisation, ws)
+        self._tables = {optimisation: self.table}
         self._costs: dict[str, OpCounts] = {}
         self._routine_ps: dict[str, int] = {}
         self._carry_ps = 0
@@ -308,17 +316,35 @@ class MCU:
     def cycles_to_ps(self, cycles: float) -> int:
         return round(cycles * 1e12 / self.cpu_hz)
 
-    def cycles(self, counts: OpCounts) -> float:
-        """Modelled cycles of a routine that does ``counts``."""
-        return self.table.cycles(counts)
+    def table_for(self, optimisation: str | None = None) -> CycleTable:
+        """The cycle table of this MCU for code built at ``optimisation`` (default: its own)."""
+        if optimisation is None:
+            return self.table
+        table = self._tables.get(optimisation)
+        if table is None:
+            check_choice("optimisation", optimisation, OPTIMISATIONS)
+            table = CycleTable.build(self.core, self.table.arithmetic, optimisation,
+                                     self.table.wait_states)
+            self._tables[optimisation] = table
+        return table
 
-    def time_ns(self, counts: OpCounts) -> float:
+    def cycles(self, counts: OpCounts, optimisation: str | None = None) -> float:
+        """Modelled cycles of a routine that does ``counts``."""
+        return self.table_for(optimisation).cycles(counts)
+
+    def time_ns(self, counts: OpCounts, optimisation: str | None = None) -> float:
         """Modelled time of a routine that does ``counts``, in nanoseconds."""
-        return self.table.cycles(counts) * 1e9 / self.cpu_hz
+        return self.cycles(counts, optimisation) * 1e9 / self.cpu_hz
 
     # -- the cost table -------------------------------------------------------------------------
-    def set_costs(self, costs: Mapping[str, OpCounts]) -> None:
-        """Give routines their operation counts (added to, or replacing, earlier entries)."""
+    def set_costs(self, costs: Mapping[str, OpCounts], *, optimisation: str | None = None
+                  ) -> None:
+        """Give routines their operation counts (added to, or replacing, earlier entries).
+
+        ``optimisation`` overrides the MCU's for these routines (code in a file built
+        differently, or a loop whose counter is volatile and so survives optimisation).
+        """
+        table = self.table_for(optimisation)
         for routine, counts in costs.items():
             if not isinstance(routine, str) or not routine:
                 raise ConfigError("routine", routine, "a non-empty routine name")
@@ -326,7 +352,7 @@ class MCU:
                 raise ConfigError(f"costs[{routine!r}]", counts,
                                   "an OpCounts (see emulator.opcount and hil.costs)")
             self._costs[routine] = counts
-            self._routine_ps[routine] = self.cycles_to_ps(self.table.cycles(counts))
+            self._routine_ps[routine] = self.cycles_to_ps(table.cycles(counts))
 
     @property
     def costs(self) -> dict[str, OpCounts]:
