@@ -59,6 +59,12 @@ class BusConfig:
         if needed and getattr(self, needed) is None:
             raise ConfigError(f"bus.{needed}", None, f"a value for a {self.kind} bus")
 
+    def install(self, mcu: MCU) -> None:
+        """Give ``mcu`` the cost of the master's own compute routine (the GY-80 delay loop)."""
+        if self.kind == "gy80":
+            mcu.set_costs({costs.I2C_DELAY: costs.delay_loop_counts(self.loop_count)},
+                          optimisation=self.loop_optimisation)
+
     def soft_model(self, mcu: MCU) -> soft_i2c.SoftI2CModel | None:
         """The bit-banged master's phase model on ``mcu`` (None for the hardware peripheral)."""
         if self.kind == "alientek":
@@ -171,9 +177,7 @@ class TimingProfile:
         """An MCU of this profile with every routine's cost set (the firmware's Compute)."""
         mcu = self.compute.mcu(clock)
         mcu.set_costs(self.cost_table(mean_filter))
-        if self.bus.kind == "gy80":
-            mcu.set_costs({costs.I2C_DELAY: costs.delay_loop_counts(self.bus.loop_count)},
-                          optimisation=self.bus.loop_optimisation)
+        self.bus.install(mcu)
         return mcu
 
 

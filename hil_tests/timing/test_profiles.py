@@ -1,0 +1,147 @@
+"""The paper profile: the models give the paper's timing; the what-ifs move the right way."""
+
+import io
+import tokenize
+from pathlib import Path
+
+import pytest
+
+from emulator.errors import ConfigError
+from hil import profiles
+from hil.profiles import PAPER, SENSOR_PARTS, SENSORS, predict, what_if
+
+from .helpers import BlockChip, line_master, mean_filter, transaction_bus
+
+# Targets from the paper (paper/NOTES.md section 7), compared with what the models compute.
+PAPER_ACQUISITION_MS = 6.2  # "one sensor acquisition + mean filtering (72 MHz, soft IIC)"
+PAPER_ATTITUDE_MS = 0.96  # "one attitude solution (beta 0.8)"
+PAPER_RATE_HZ = 100
+
+
+@pytest.fixture(scope="module")
+def paper_budget():
+    return predict(PAPER, mean_filter=mean_filter)
+
+
+def test_paper_profile_gives_the_paper_acquisition_time(paper_budget):
+    assert paper_budget.acquisition_ms == pytest.approx(PAPER_ACQUISITION_MS, rel=0.05)
+
+
+def test_paper_profile_gives_the_paper_attitude_time(paper_budget):
+    assert paper_budget.fusion_ms == pytest.approx(PAPER_ATTITUDE_MS, rel=0.05)
+
+
+def test_paper_profile_fits_a_100_hz_frame_with_slack(paper_budget):
+    assert paper_budget.frame_period_ns == pytest.approx(1e9 / PAPER_RATE_HZ)
+    assert paper_budget.slack_ms > 0
+    assert not any("overrun" in w for w in paper_budget.warnings)
+
+
+def test_budget_lines_add_up_and_name_each_transaction(paper_budget):
+    acquisition = [line for line in paper_budget.lines if line.part == "acquisition"]
+    assert sum(line.total_ns for line in acquisition) / 1e6 == \
+        pytest.approx(paper_budget.acquisition_ms)
+    reads = [line for line in acquisition if "register read" in line.item]
+    assert [line.count for line in reads] == [6 * PAPER.acquisition.mean_samples[s]
+                                              for s in SENSORS]
+    assert all(line.scl_clocks == 36 for line in reads)  # one 1-byte register read
+
+
+def test_every_profile_is_computed_from_the_models():
+    for name, profile in profiles.PROFILES.items():
+        budget = predict(profile, mean_filter=mean_filter)
+        assert budget.acquisition_ms > 0 and budget.fusion_ms > 0, name
+
+
+def test_the_rejected_hypotheses_miss_the_paper_figures():
+    """H1 as stated (5 bursts), H3 and H4 overshoot, H5 undershoots, S1-S5 are too fast."""
+    for name in ("h1", "h3", "h4", "h5"):
+        acq = predict(profiles.profile(name), mean_filter=mean_filter).acquisition_ms
+        assert abs(acq / PAPER_ACQUISITION_MS - 1) > 0.05, name
+    for name in ("s1", "s2", "s3", "s4", "s5"):
+        fusion = predict(profiles.profile(name)).fusion_ms
+        assert fusion < PAPER_ATTITUDE_MS * 0.95, name
+
+
+def test_doubling_the_mean_samples_adds_bus_time_and_no_fusion_time(paper_budget):
+    n = int(PAPER.acquisition.mean_samples.accel)
+    doubled = predict(what_if(PAPER, mean_samples=2 * n), mean_filter=mean_filter)
+    assert doubled.fusion_ms == pytest.approx(paper_budget.fusion_ms)
+    bus = sum(x.total_ns for x in paper_budget.lines if "read" in x.item)
+    bus2 = sum(x.total_ns for x in doubled.lines if "read" in x.item)
+    assert bus2 == pytest.approx(2 * bus)
+
+
+def test_hardware_iic_at_400_khz_cuts_acquisition(paper_budget):
+    fast = predict(what_if(PAPER, i2c="hw-400k"), mean_filter=mean_filter)
+    assert fast.acquisition_ms < 0.7 * paper_budget.acquisition_ms
+    assert fast.fusion_ms == pytest.approx(paper_budget.fusion_ms)
+    assert fast.scl_hz == (400_000, 400_000)
+
+
+def test_the_m4f_fpu_cuts_single_precision_fusion_by_an_order_of_magnitude(paper_budget):
+    m4_single = predict(what_if(PAPER, cpu="stm32f407-168", float_precision="single"))
+    assert m4_single.fusion_ms < paper_budget.fusion_ms / 10
+    # the same double-precision code on the M4F: software doubles, little more than the clock
+    m4_double = predict(what_if(PAPER, cpu="stm32f407-168"))
+    ratio = paper_budget.fusion_ms / m4_double.fusion_ms
+    assert 168 / 72 * 0.9 < ratio < 4
+
+
+def test_single_precision_halves_the_paper_build(paper_budget):
+    single = predict(what_if(PAPER, float_precision="single"))
+    assert single.fusion_ms < 0.6 * paper_budget.fusion_ms
+
+
+def test_the_gy80_loop_on_a_faster_cpu_overclocks_the_sensors():
+    budget = predict(what_if(PAPER, cpu="stm32f407-168"))
+    assert max(budget.scl_hz) > 400_000
+    assert any("400 kHz" in w for w in budget.warnings)
+
+
+def test_the_paper_bus_is_within_the_sensors_scl_limit(paper_budget):
+    assert max(paper_budget.scl_hz) <= 400_000
+
+
+def test_transaction_and_line_level_agree_on_the_paper_profile():
+    """The paper's acquisition (N rounds of 6 one-byte register reads per sensor), both ways."""
+    clock_t = PAPER.mcu()
+    clock_l = PAPER.mcu()
+    chips = {address: BlockChip for _, address, _ in SENSOR_PARTS.values()}
+    tx = transaction_bus(clock_t, PAPER.bus, {a: c(clock_t.clock) for a, c in chips.items()})
+    _, master = line_master(clock_l, PAPER.bus, {a: c(clock_l.clock) for a, c in chips.items()})
+    for bus in (tx, master):
+        for _ in range(int(PAPER.acquisition.mean_samples.accel)):
+            for _, address, register in SENSOR_PARTS.values():
+                for offset in range(6):
+                    bus.write_read(address, bytes(((register & 0x7F) + offset,)), 1)
+    assert clock_l.clock.now_ns == pytest.approx(clock_t.clock.now_ns, rel=0.02)
+    modelled = sum(x.total_ns for x in predict(PAPER).lines if "register read" in x.item)
+    assert clock_t.clock.now_ns == pytest.approx(modelled, rel=1e-6)
+
+
+def test_profile_names_and_what_if_options_are_checked():
+    with pytest.raises(ConfigError, match="profile"):
+        profiles.profile("papper")
+    with pytest.raises(ConfigError, match="i2c"):
+        what_if(PAPER, i2c="hw-1m")
+    with pytest.raises(ConfigError, match="cpu"):
+        what_if(PAPER, cpu="stm32f103-48")
+    with pytest.raises(ConfigError, match="float"):
+        what_if(PAPER, float_precision="half")
+    with pytest.raises(ConfigError, match="mean_samples"):
+        what_if(PAPER, mean_samples=0)
+
+
+_MODEL_FILES = ("emulator/mcu.py", "emulator/opcount.py", "emulator/soft_i2c.py",
+                "emulator/i2c_lines.py", "hil/costs.py", "hil/profiles.py", "drivers/soft_i2c.py")
+_PAPER_RESULTS = {6.2, 0.96, 0.007, 0.019, 11793, 0.317, 1.392, 6200, 960}
+
+
+@pytest.mark.parametrize("path", _MODEL_FILES)
+def test_no_paper_result_is_typed_into_the_model(path):
+    source = (Path(__file__).resolve().parents[2] / path).read_text()
+    numbers = {float(t.string.replace("_", "")) for t in
+               tokenize.generate_tokens(io.StringIO(source).readline)
+               if t.type == tokenize.NUMBER and not t.string.startswith("0x")}
+    assert not numbers & _PAPER_RESULTS
