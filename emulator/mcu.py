@@ -374,18 +374,18 @@ class MCU:
     # -- HAL Compute ----------------------------------------------------------------------------
     def run(self, routine: str, fn: Callable[..., T], *args: Any) -> T:
         """Run ``fn(*args)`` and spend the routine's modelled compute time."""
-        try:
-            ps = self._routine_ps[routine]
-        except (KeyError, TypeError):
+        ps = self._routine_ps.get(routine) if type(routine) is str else None
+        if ps is None:
             ps = self._lookup(routine)
-        start = self.clock.now_ns
+        trace = self.trace
+        start = self.clock.now_ns if trace is not None else 0
         try:
             return fn(*args)
         finally:
             ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
             self.clock.advance(ns)
-            if self.trace is not None:
-                self.trace.append((routine, start, self.clock.now_ns - start))
+            if trace is not None:
+                trace.append((routine, start, self.clock.now_ns - start))
 
     # -- HAL Delay and Clock --------------------------------------------------------------------
     def delay_us(self, us: float) -> None:

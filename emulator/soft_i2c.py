@@ -41,8 +41,8 @@ _A_WRITE_BIT: Program = ("w", "d:write_bit", "up", "d:write_bit", "w", "d:write_
 # one data bit of IIC_Read_Byte: SCL=0; delay(2); SCL=1; read SDA; delay(1)
 _A_READ_BIT: Program = ("w", "d:read_low", "up", "r", "d:read_high")
 ALIENTEK_PROGRAMS: dict[str, Program] = {
-    # SDA_OUT(); [SDA idle check]; SDA=1; SCL=1; delay(4); SDA=0; delay(4); SCL=0
-    "start": ("m", "r", "w", "up", "d:start", "w", "d:start", "w"),
+    # SDA_OUT(); SDA=1; [SDA idle check]; SCL=1; delay(4); SDA=0; delay(4); SCL=0
+    "start": ("m", "w", "r", "up", "d:start", "w", "d:start", "w"),
     # SDA_OUT(); SCL=0; SDA=0; delay(4); SCL=1; SDA=1; delay(4)
     "stop": ("m", "w", "w", "d:stop", "up", "w", "d:stop"),
     "write_bit": _A_WRITE_BIT,
