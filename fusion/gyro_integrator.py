@@ -31,14 +31,24 @@ class GyroIntegrator(AttitudeFilter):
         """One gyro sample (rad/s, body axes); ``accel`` and ``mag`` are accepted and ignored."""
         try:
             gx, gy, gz = gyro
-        except (TypeError, ValueError):
-            raise validation.sample_vectors(gyro, (0, 0, 0), (0, 0, 0)) from None
-        number = self._number
-        if number is not None:
-            gx, gy, gz = number(gx), number(gy), number(gz)
-        q = self.step(gx, gy, gz)
+            number = self._number
+            if number is not None:
+                gx, gy, gz = number(gx), number(gy), number(gz)
+            q = self.step(gx, gy, gz)
+        except (TypeError, ValueError) as exc:
+            error = validation.sample_vectors(gyro=gyro)
+            if error is None:
+                raise
+            raise error from exc
         self._euler = self.euler(q)
         return q
+
+    def reset(self, quaternion: Any = None, *, gyro: Any = None) -> None:
+        """Restart from ``quaternion`` (or the initial attitude), the attitude one sample period
+        before the next sample; ``gyro`` is the rate at that time, w(t) of the first RK2 step
+        (default: the next sample's rate is used for both stages)."""
+        super().reset(quaternion)
+        self._w_prev = self._previous_rate(gyro)
 
     def _reset_state(self) -> None:
         self._w_prev = ()
