@@ -42,8 +42,6 @@ MEAN_FILTER = "mean_filter"
 ACCEL_MAG_ATTITUDE = "accel_mag_attitude"
 I2C_DELAY = DELAY_ROUTINE
 
-# Every routine is entered by a call (BL, PUSH, POP, BX) besides what its body counts.
-_ENTRY = OpCounts({"call": 1})
 
 # A representative frame: a board tilted by some degrees and turning slowly, every reading usable
 # (the path every normal frame takes): gyro rad/s, specific force m/s^2, field gauss, body axes.
@@ -70,7 +68,8 @@ class _Entry:
 
 
 _CACHE: dict[Hashable, _Entry] = {}
-_OPCOUNT_FILE = opcount_module.__file__
+# The counting machinery itself (the counting numbers, and this module's thunks) is not firmware.
+_MACHINERY_FILES = frozenset((opcount_module.__file__, __file__))
 
 
 def _code_of(obj: Any) -> CodeType | None:
@@ -99,27 +98,33 @@ def _dependency(frame: FrameType) -> _Dependency | None:
 
 def _counted_run(ops: CountingOps, thunk: Callable[[], Any]
                  ) -> tuple[OpCounts, tuple[_Dependency, ...]]:
-    """Count ``thunk()`` and record every function of the firmware it executed."""
+    """Count ``thunk()`` and record every function of the firmware it executed.
+
+    Each call of a firmware function is one ``call`` operation (BL, PUSH, POP, BX), the
+    routine's own entry included.
+    """
     deps: dict[tuple[int, tuple[str, ...]], _Dependency] = {}
-    thunk_code = thunk.__code__
+    record = ops.counter.record
 
     def profile(frame: FrameType, event: str, _arg: Any) -> None:
         if event != "call":
             return
         code = frame.f_code
-        if code is thunk_code or code.co_filename == _OPCOUNT_FILE:
+        if code.co_filename in _MACHINERY_FILES:
             return
+        record("call")
         dep = _dependency(frame)
         if dep is not None:
             deps.setdefault((id(dep.namespace), dep.path), dep)
 
+    ops.reset()
     previous = sys.getprofile()
     sys.setprofile(profile)
     try:
-        _, counts = ops.count(thunk)
+        thunk()
     finally:
         sys.setprofile(previous)
-    return counts, tuple(deps.values())
+    return ops.snapshot(), tuple(deps.values())
 
 
 def count_routine(entry: Callable[..., Any], params: Hashable,
@@ -140,7 +145,6 @@ def count_routine(entry: Callable[..., Any], params: Hashable,
         return cached.counts
     ops = CountingOps(inv_sqrt)
     counts, deps = _counted_run(ops, prepare(ops))
-    counts = counts + _ENTRY
     _CACHE[key] = _Entry(deps, counts)
     return counts
 

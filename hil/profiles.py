@@ -7,9 +7,9 @@ computes the acquisition and attitude-solution times of a profile from the model
 transactions times phase durations (:mod:`emulator.soft_i2c`), operation counts of the code
 times the MCU's cycle table (:mod:`hil.costs`, :mod:`emulator.mcu`).
 
-``PAPER`` is the profile chosen to explain the paper (hypotheses H2 and S5 with the section 3.3
-attitude, timing-notes 1.6 and 2.3); the others are the alternatives, named after their
-hypothesis. ``what_if`` derives the audit's variants (IIC master, CPU, mean samples, float).
+``PAPER`` is the profile chosen to explain the paper (hypotheses H2 and S5 of timing-notes 1.6
+and 2.3); the others are the alternatives, named after their hypothesis. ``what_if`` derives
+the audit's variants (IIC master, CPU, mean samples, float).
 """
 
 from __future__ import annotations
@@ -366,41 +366,39 @@ S5_WITH_TILT = replace(S5, accel_mag_attitude=True)
 _PAPER_RATIONALE = (
     "Acquisition H2: the paper's sensor set is exactly the GY-80 module's, whose vendor demo "
     "reads every data register in its own transaction through an I2C_delay() countdown loop "
-    "(i=6 is a value in circulation); that loop only survives an unoptimised build, and an -O0 "
-    "build with double-precision maths is also what the attitude time needs. Two samples per "
-    "sensor are averaged. Compute S5+: double precision throughout at -O0 (C code calling "
-    "sqrt/atan2/asin and using double constants), exact 1/sqrt normalisation, plus the "
-    "accelerometer/magnetometer attitude of section 3.3 computed every frame; without it the "
-    "fusion code as written costs about 0.7 ms in the heaviest plausible build.")
+    "(i=6 is a value in circulation); that loop only survives an unoptimised build. Two "
+    "samples per sensor are averaged. Compute S5: the same -O0 build with double precision "
+    "throughout (C code calling sqrt/atan2/asin and using double constants), exact 1/sqrt "
+    "normalisation: the heaviest build the cycle data support, and the one closest to the "
+    "paper's attitude time.")
 _PAPER_EVIDENCE = (
     "A logic-analyser trace of SCL/SDA tells the bus hypotheses apart at once (transaction "
     "shape: 36 clocks per 1-byte register read vs 81 per 6-byte burst; SCL rate and its "
-    "write/read asymmetry: ~220/330 kHz for the GY-80 loop vs ~134/250 kHz for ALIENTEK "
-    "delay_us(2)); the ADXL345 FIFO in stream mode rules out single-register reads (each read "
-    "pops a sample, adxl345.md 5.3); HMC5883L MODE writes every frame mean single-measurement "
-    "mode. Timing the attitude code with and without the section 3.3 attitude (or a GPIO toggle "
-    "around the fusion call) separates S5+ from other extra work in the timed region.")
+    "write/read asymmetry: ~220/320 kHz for the GY-80 loop vs ~130/230 kHz for ALIENTEK "
+    "delay_us(2) at -O0); the ADXL345 FIFO in stream mode rules out single-register reads (each "
+    "read pops a sample, adxl345.md 5.3); HMC5883L MODE writes every frame mean single-"
+    "measurement mode. The map file's library symbols (__aeabi_d* vs __aeabi_f*) and a GPIO "
+    "toggle around the fusion call settle the compute hypotheses.")
 
-PAPER = TimingProfile("paper", ("H2", "S5+"), *H2, S5_WITH_TILT, _PAPER_RATIONALE,
-                      _PAPER_EVIDENCE)
+PAPER = TimingProfile("paper", ("H2", "S5"), *H2, S5, _PAPER_RATIONALE, _PAPER_EVIDENCE)
 
 _ALTERNATIVES = {
-    "h1": (("H1", "S5+"), *H1, S5_WITH_TILT,
+    "h1": (("H1", "S5"), *H1, S5,
            "ALIENTEK myiic.c with delay_us(2), 6-byte burst reads, N = 5 samples per sensor.",
            "SCL about 134 kHz writing / 250 kHz reading, 15 bursts of 81 clocks per frame."),
-    "h1-fifo": (("H1'", "S5+"), *H1_FIFO, S5_WITH_TILT,
+    "h1-fifo": (("H1'", "S5"), *H1_FIFO, S5,
                 "ALIENTEK delay_us(2) bursts: 6 samples of accelerometer (FIFO in stream mode) "
                 "and gyro, one magnetometer read, a single-measurement trigger every frame.",
                 "FIFO_CTL = stream; HMC5883L MODE writes each frame; 13 bursts + 1 write."),
-    "h3": (("H3", "S5+"), *H3, S5_WITH_TILT,
+    "h3": (("H3", "S5"), *H3, S5,
            "Sliding mean over frames: one set of 1-byte register reads per frame with an "
            "ALIENTEK-style 3 us bit delay (a tuned value, not one in circulation).",
            "18 transactions per frame; the mean filter's window spans frames."),
-    "h4": (("H4", "S5+"), *H4, S5_WITH_TILT,
+    "h4": (("H4", "S5"), *H4, S5,
            "HMC5883L single measurement each frame: trigger, read accelerometer and gyro "
            "during its 6 ms, wait for it, read the magnetometer (ALIENTEK delay_us(2)).",
            "MODE writes every frame, DRDY/status polling, acquisition insensitive to N."),
-    "h5": (("H5", "S5+"), *H5, S5_WITH_TILT,
+    "h5": (("H5", "S5"), *H5, S5,
            "Hardware IIC at 100 kHz, polled SPL, two 6-byte bursts per sensor (the paper "
            "says soft IIC, so this is the unlikely one).",
            "SCL exactly 100 kHz with hardware-regular timing."),
@@ -410,8 +408,10 @@ _ALTERNATIVES = {
            "without f), -O2.", "__aeabi_f2d/__aeabi_d2f around each library call."),
     "s3": (("H2", "S3"), *H2, S3, "As S2 at -O0.", "As S2; no inlining, every value on the stack."),
     "s4": (("H2", "S4"), *H2, S4, "Double precision throughout, -O2.", "__aeabi_d* only."),
-    "s5": (("H2", "S5"), *H2, S5, "Double precision throughout, -O0, the fusion code alone.",
-           "As S4 at -O0."),
+    "s5-tilt": (("H2", "S5+"), *H2, S5_WITH_TILT,
+                "S5 and the accelerometer/magnetometer attitude of section 3.3 computed every "
+                "frame as well (extra work inside the timed region).",
+                "A GPIO toggle around the fusion call alone vs around the whole solution."),
 }
 
 PROFILES: dict[str, TimingProfile] = {"paper": PAPER, **{

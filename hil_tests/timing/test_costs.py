@@ -17,14 +17,16 @@ from .helpers import mean_filter
 
 def test_attitude_counts_follow_the_paper_filter_code():
     counts = costs.attitude_counts(PaperFilter, inv_sqrt="exact")
-    # three normalisations (accel, mag, gradient) and the final quaternion: four 1/sqrt
-    assert counts["sqrt"] == 4 and counts["div"] == 4
+    # normalisations: the new accelerometer and field samples, the gradient of each RK2 stage
+    # (eq. 12 with eq. 23 at both stages) and the final quaternion: five 1/sqrt
+    assert counts["sqrt"] == 5
     # Euler extraction: pitch = asin(T32), roll and yaw by atan2 (eq. 10)
     assert counts["atan2"] == 2 and counts["asin"] == 1
-    assert counts["call"] == 1  # entering the routine
+    # calls of the firmware's functions: update, step, correction twice, euler
+    assert counts["call"] == 5
     fast = costs.attitude_counts(PaperFilter, inv_sqrt="fast")
-    assert "sqrt" not in fast and fast["call"] == 1 + 4  # four invSqrt() calls
-    assert fast["mul"] == counts["mul"] + 4 * 4  # each fast invSqrt: four multiplies
+    assert "sqrt" not in fast and fast["call"] == counts["call"] + 5  # five invSqrt() calls
+    assert fast["mul"] == counts["mul"] + 5 * 4  # each fast invSqrt: four multiplies
 
 
 def test_counts_match_a_direct_count_of_one_update():
@@ -32,7 +34,8 @@ def test_counts_match_a_direct_count_of_one_update():
     filt = PaperFilter(0.8, ops=ops)
     filt.update(costs.SAMPLE_GYRO, costs.SAMPLE_ACCEL, costs.SAMPLE_MAG)
     _, direct = ops.count(filt.update, costs.SAMPLE_GYRO, costs.SAMPLE_ACCEL, costs.SAMPLE_MAG)
-    assert costs.attitude_counts(PaperFilter, inv_sqrt="exact") == direct + costs._ENTRY
+    counted = costs.attitude_counts(PaperFilter, inv_sqrt="exact")
+    assert {op: n for op, n in counted.items() if op != "call"} == direct
 
 
 def _modified_paper_filter(old: str, new: str) -> type:
@@ -46,32 +49,30 @@ def _modified_paper_filter(old: str, new: str) -> type:
 
 def test_a_change_to_the_fusion_code_changes_its_modelled_cost():
     base = costs.attitude_counts(PaperFilter, inv_sqrt="exact")
-    # one more multiply per sample in the accelerometer normalisation
-    heavier = _modified_paper_filter("            az *= r\n", "            az *= r * one\n")
+    # one more addition per sample after the accelerometer normalisation
+    heavier = _modified_paper_filter("            az *= r\n",
+                                     "            az *= r\n            az = az + zero\n")
     counts = costs.attitude_counts(heavier, inv_sqrt="exact")
-    assert counts["mul"] == base["mul"] + 1
-    assert {op: n for op, n in counts.items() if op != "mul"} == \
-        {op: n for op, n in base.items() if op != "mul"}
+    assert counts["add"] == base["add"] + 1
+    assert {op: n for op, n in counts.items() if op != "add"} == \
+        {op: n for op, n in base.items() if op != "add"}
     mcu = MCU(VirtualClock())
-    assert mcu.cycles(counts) - mcu.cycles(base) == pytest.approx(mcu.table.per_op["mul"])
+    assert mcu.cycles(counts) - mcu.cycles(base) == pytest.approx(mcu.table.per_op["add"])
 
 
-def test_the_gradient_correction_is_the_larger_part_of_the_step():
-    """Without a usable accelerometer the step skips the gradient: the difference is its cost.
-
-    A literal reading of eq. 12 with eq. 23 (the correction evaluated again at q + K1 T) would
-    add that difference once more; docs/timing-model.md uses this count.
-    """
+def test_the_two_gradient_corrections_are_most_of_the_step():
+    """Eq. 12 with eq. 23 at both RK2 stages: two corrections (PaperFilter.correction)."""
     ops = CountingOps("exact")
     filt = PaperFilter(0.8, ops=ops)
-    _, with_gradient = ops.count(filt.update, costs.SAMPLE_GYRO, costs.SAMPLE_ACCEL,
-                                 costs.SAMPLE_MAG)
-    _, without = ops.count(filt.update, costs.SAMPLE_GYRO, (0.0, 0.0, 0.0), costs.SAMPLE_MAG)
+    filt.update(costs.SAMPLE_GYRO, costs.SAMPLE_ACCEL, costs.SAMPLE_MAG)
+    _, update = ops.count(filt.update, costs.SAMPLE_GYRO, costs.SAMPLE_ACCEL, costs.SAMPLE_MAG)
     _, euler = ops.count(filt.euler, filt.quaternion)
+    q = [ops.number(v) for v in (0.99, 0.05, -0.08, 0.1)]
+    ref = [ops.number(v) for v in (-0.08, 0.05, -0.99, 0.1, 0.8, -0.55)]
+    _, correction = ops.count(filt.correction, *q, *ref)
     mcu = MCU(VirtualClock(), arithmetic="gcc-double", optimisation="O0")
-    gradient = mcu.cycles(with_gradient) - mcu.cycles(without)
-    step = mcu.cycles(with_gradient) - mcu.cycles(euler)
-    assert 0.5 * step < gradient < step
+    step = mcu.cycles(update) - mcu.cycles(euler)
+    assert 0.5 * step < 2 * mcu.cycles(correction) < step
 
 
 def test_counts_are_cached_per_code_version():

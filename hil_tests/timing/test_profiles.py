@@ -27,8 +27,25 @@ def test_paper_profile_gives_the_paper_acquisition_time(paper_budget):
     assert paper_budget.acquisition_ms == pytest.approx(PAPER_ACQUISITION_MS, rel=0.05)
 
 
-def test_paper_profile_gives_the_paper_attitude_time(paper_budget):
+# timing-notes 2.3: the instruction-level cycle data are accurate to about +-15-25 %.
+CYCLE_DATA_ACCURACY = 0.15
+
+
+def test_paper_profile_attitude_time_is_within_the_accuracy_of_the_cycle_data(paper_budget):
+    assert paper_budget.fusion_ms == pytest.approx(PAPER_ATTITUDE_MS, rel=CYCLE_DATA_ACCURACY)
+
+
+@pytest.mark.xfail(strict=True, reason="the fusion code in its heaviest supported build (S5) "
+                   "models 8 % under the paper's attitude time; docs/timing-model.md, 'What is "
+                   "not explained'")
+def test_paper_profile_gives_the_paper_attitude_time_within_5_percent(paper_budget):
     assert paper_budget.fusion_ms == pytest.approx(PAPER_ATTITUDE_MS, rel=0.05)
+
+
+def test_the_chosen_compute_hypothesis_is_the_closest_to_the_paper(paper_budget):
+    for name in ("s1", "s2", "s3", "s4", "s5-tilt"):
+        fusion = predict(profiles.profile(name)).fusion_ms
+        assert abs(fusion - PAPER_ATTITUDE_MS) > abs(paper_budget.fusion_ms - PAPER_ATTITUDE_MS)
 
 
 def test_paper_profile_fits_a_100_hz_frame_with_slack(paper_budget):
@@ -53,14 +70,13 @@ def test_every_profile_is_computed_from_the_models():
         assert budget.acquisition_ms > 0 and budget.fusion_ms > 0, name
 
 
-def test_the_rejected_hypotheses_miss_the_paper_figures():
-    """H1 as stated (5 bursts), H3 and H4 overshoot, H5 undershoots, S1-S5 are too fast."""
+def test_the_rejected_acquisition_hypotheses_miss_the_paper_figure():
+    """H1 as stated (5 bursts), H3 and H4 overshoot, H5 undershoots; H1' also fits."""
     for name in ("h1", "h3", "h4", "h5"):
         acq = predict(profiles.profile(name), mean_filter=mean_filter).acquisition_ms
         assert abs(acq / PAPER_ACQUISITION_MS - 1) > 0.05, name
-    for name in ("s1", "s2", "s3", "s4", "s5"):
-        fusion = predict(profiles.profile(name)).fusion_ms
-        assert fusion < PAPER_ATTITUDE_MS * 0.95, name
+    fifo = predict(profiles.profile("h1-fifo"), mean_filter=mean_filter).acquisition_ms
+    assert fifo == pytest.approx(PAPER_ACQUISITION_MS, rel=0.05)
 
 
 def test_doubling_the_mean_samples_adds_bus_time_and_no_fusion_time(paper_budget):
