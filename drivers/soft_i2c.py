@@ -66,6 +66,12 @@ def _check_count(name: str, value: int, low: int) -> int:
     return value
 
 
+def _check_length(length: int) -> None:
+    # a device addressed for reading drives its first bit at once: a read must take a byte
+    if not isinstance(length, int) or isinstance(length, bool) or length < 1:
+        raise ValueError(f"length={length!r} is not allowed: an integer >= 1 byte")
+
+
 class _BitBangMaster:
     """Transactions from primitives; subclasses provide the primitives of their code style."""
 
@@ -90,6 +96,7 @@ class _BitBangMaster:
         self.stop()
 
     def read(self, address: int, length: int) -> bytes:
+        _check_length(length)
         self.start()
         self._address(address, read=True)
         result = self._receive(length)
@@ -97,6 +104,7 @@ class _BitBangMaster:
         return result
 
     def write_read(self, address: int, data: bytes, length: int) -> bytes:
+        _check_length(length)
         self.start()
         self._address(address, read=False)
         self._send_all(address, data)

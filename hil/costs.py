@@ -13,8 +13,8 @@ Routine names the firmware uses (``compute.run`` first argument):
 =====================  =============================================================
 ``attitude``           one ``filter.update(gyro, accel, mag)``: fusion step with RK2
                        and the Euler extraction (fusion.PaperFilter)
-``calibrate``          bias/scale correction of the three mean vectors (eq. 3, 4, 7)
-``mean_filter``        the mean of N raw int16 samples of all three sensors
+``calibrate``          bias/scale correction of the three mean vectors (eq. 3, 4, 7), one call
+``mean_filter``        the mean of N raw int16 samples of one sensor (run once per sensor)
 ``accel_mag_attitude`` the accelerometer/magnetometer attitude of paper section 3.3
 ``soft_i2c.delay``     one I2C_delay() countdown loop of the delay-loop IIC master
 =====================  =============================================================
@@ -185,17 +185,16 @@ def calibration_counts() -> OpCounts:
     return count_routine(PerAxisCalibration.apply, CALIBRATE, prepare)
 
 
-def mean_filter_counts(mean_filter: Callable[[Sequence[Any]], Any], samples: int,
-                       sensors: int = 3) -> OpCounts:
-    """``mean_filter(samples)`` on ``samples`` raw int16 triples, once per sensor."""
+def mean_filter_counts(mean_filter: Callable[[Sequence[Any]], Any], samples: int) -> OpCounts:
+    """One ``mean_filter(samples)`` call on ``samples`` raw int16 triples (one sensor)."""
     if not isinstance(samples, int) or isinstance(samples, bool) or samples < 1:
         raise ConfigError("samples", samples, "an integer number of samples >= 1")
 
     def prepare(ops: CountingOps) -> Callable[[], Any]:
         triples = [tuple(ops.integer(v + k) for v in SAMPLE_RAW) for k in range(samples)]
-        return lambda: [mean_filter(triples) for _ in range(sensors)]
+        return lambda: mean_filter(triples)
 
-    return count_routine(mean_filter, (samples, sensors), prepare)
+    return count_routine(mean_filter, samples, prepare)
 
 
 def accel_mag_counts() -> OpCounts:

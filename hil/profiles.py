@@ -192,6 +192,9 @@ def what_if(profile: TimingProfile, *, i2c: str | None = None, cpu: str | None =
         if i2c != "soft":
             bus = BusConfig("hardware", hz=100_000 if i2c == "hw-100k" else 400_000)
             changes.append(i2c)
+        elif bus.kind == "hardware":  # a soft master for a hardware profile: the paper's
+            bus = PAPER.bus
+            changes.append(i2c)
     if mean_samples is not None:
         n = mean_samples
         acq = replace(acq, mean_samples=SensorCounts(n, n, n))
@@ -322,8 +325,8 @@ def predict(profile: TimingProfile, *, mean_filter: Callable[[Sequence[Any]], An
             lines.append(BudgetLine("acquisition", "wait for the HMC5883L measurement "
                                     "(6 ms typ.)", 1, wait))
     if mean_filter is not None:
-        lines.append(BudgetLine("acquisition", "mean filter arithmetic", 1,
-                                mcu.routine_ns(costs.MEAN_FILTER)))
+        lines.append(BudgetLine("acquisition", "mean filter arithmetic (per sensor)",
+                                len(SENSORS), mcu.routine_ns(costs.MEAN_FILTER)))
     fusion = [(costs.CALIBRATE, "calibration (eq. 3, 4, 7)"),
               (costs.ATTITUDE, "fusion step with RK2 and Euler extraction")]
     if profile.compute.accel_mag_attitude:

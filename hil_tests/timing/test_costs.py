@@ -106,9 +106,9 @@ def test_a_changed_helper_invalidates_the_cached_count(monkeypatch):
 def test_mean_filter_counts_integer_sums_and_one_conversion_and_division_per_axis():
     n = 5
     counts = costs.mean_filter_counts(mean_filter, n)
-    sensors = 3
-    assert counts["iadd"] == sensors * 3 * n  # sx += x for each axis and sample
-    assert counts["i2f"] == counts["div"] == sensors * 3
+    assert counts["iadd"] == 3 * n  # sx += x for each axis and sample
+    assert counts["i2f"] == counts["div"] == 3
+    assert counts["call"] == 1
     assert costs.mean_filter_counts(mean_filter, 2 * n)["iadd"] == 2 * counts["iadd"]
 
 

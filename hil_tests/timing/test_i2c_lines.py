@@ -185,6 +185,17 @@ def test_nine_clock_recovery_frees_a_device_stuck_in_a_read(bus_config):
     assert master.recoveries == 1
 
 
+@pytest.mark.parametrize("bus_config", STYLES, ids=IDS)
+def test_a_read_must_take_at_least_one_byte(bus_config):
+    mcu = bus_mcu(bus_config)
+    lines, master = line_master(mcu, bus_config, {TEST_ADDRESS: BlockChip(mcu.clock)})
+    edges = lines.scl_rising_edges
+    with pytest.raises(ValueError, match="length"):
+        master.read(TEST_ADDRESS, 0)
+    assert lines.scl_rising_edges == edges  # refused before touching the bus
+    assert master.write_read(TEST_ADDRESS, b"\x00", 1) == b"\xa5"
+
+
 def test_line_bus_configuration_errors():
     lines = I2CLines(VirtualClock())
     lines.attach(0x53, ScriptedI2CTarget())
