@@ -28,7 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .clock import VirtualClock
-from .errors import ConfigError, MisuseLog, check_choice
+from .errors import ConfigError, check_choice
 from .i2c import I2CMessage, I2CTarget, I2CTransaction, check_address
 from .mcu import MCU
 
@@ -93,11 +93,10 @@ class I2CLines:
     """One bit-banged IIC bus: two wires, the devices on them, and the decoder of their levels."""
 
     def __init__(self, clock: VirtualClock, costs: LineCosts | None = None,
-                 name: str = "i2c-lines", misuse: MisuseLog | None = None) -> None:
+                 name: str = "i2c-lines") -> None:
         self.clock = clock
         self.costs = costs or LineCosts()
         self.name = name
-        self.misuse = misuse if misuse is not None else MisuseLog()
         self.devices: dict[int, I2CTarget] = {}
         self.scl_line = MasterLine(self, "SCL", False)
         self.sda_line = MasterLine(self, "SDA", True)
@@ -108,7 +107,6 @@ class I2CLines:
         self._device_sda = 1
         self._device_scl = 1
         self._stuck_sda = False
-        self._stretch_event = None
         self.log: list[I2CTransaction] | None = None
         self.transactions = 0
         self.scl_rising_edges = 0
@@ -173,7 +171,6 @@ class I2CLines:
         self._bits = 0
         self._shift = 0
         self._address = 0
-        self._read = False
         self._acked = False
         self._after_ack = IGNORE
         self._active: I2CTarget | None = None
@@ -256,7 +253,6 @@ class I2CLines:
         acked = device is not None and device.i2c_start(read)
         self._active = device if acked else None
         self._address = address
-        self._read = read
         self._messages.append([address, read, bytearray(), 0 if acked else -1])
         self._after_ack = (READ if read else WRITE) if acked else IGNORE
         self._state = ACK_OUT
@@ -287,10 +283,9 @@ class I2CLines:
         ns = self._stretch_ns.get(self._address, 0) if self._active is not None else 0
         if ns and self._state in (READ, WRITE):
             self._device_scl = 0
-            self._stretch_event = self.clock.schedule_after(ns, self._release_scl)
+            self.clock.schedule_after(ns, self._release_scl)
 
     def _release_scl(self) -> None:
-        self._stretch_event = None
         self._device_scl = 1
         self.update()
 

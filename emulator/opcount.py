@@ -503,11 +503,3 @@ class CountingOps:
     def snapshot(self) -> OpCounts:
         return self.counter.snapshot()
 
-
-def counted_value(x: Any) -> Any:
-    """The plain number inside a counted value (plain numbers pass through)."""
-    if isinstance(x, Counted | CountedInt):
-        return x.v
-    if isinstance(x, tuple | list):
-        return type(x)(counted_value(v) for v in x)
-    return x

@@ -19,13 +19,15 @@ def test_bench_mcu_run_overhead(benchmark):
     """One Compute.run of a trivial routine: a dict look-up and a clock advance."""
     mcu = MCU(VirtualClock())
     mcu.set_costs(costs.cost_table(inv_sqrt="exact"))
-    assert benchmark(mcu.run, costs.ATTITUDE, _identity, 1) == 1
+    result = benchmark.pedantic(mcu.run, args=(costs.ATTITUDE, _identity, 1), iterations=1000,
+                                rounds=200)
+    assert result == 1
 
 
 @pytest.mark.benchmark(group="mcu-run")
 def test_bench_direct_call_baseline(benchmark):
     """The same routine called directly (the overhead of run is the difference)."""
-    assert benchmark(_identity, 1) == 1
+    assert benchmark.pedantic(_identity, args=(1,), iterations=1000, rounds=200) == 1
 
 
 @pytest.mark.benchmark(group="cost-table")

@@ -121,19 +121,19 @@ def test_the_paper_bus_is_within_the_sensors_scl_limit(paper_budget):
 
 def test_transaction_and_line_level_agree_on_the_paper_profile():
     """The paper's acquisition (N rounds of 6 one-byte register reads per sensor), both ways."""
-    clock_t = PAPER.mcu()
-    clock_l = PAPER.mcu()
-    chips = {address: BlockChip for _, address, _ in SENSOR_PARTS.values()}
-    tx = transaction_bus(clock_t, PAPER.bus, {a: c(clock_t.clock) for a, c in chips.items()})
-    _, master = line_master(clock_l, PAPER.bus, {a: c(clock_l.clock) for a, c in chips.items()})
+    mcu_t = PAPER.mcu()
+    mcu_l = PAPER.mcu()
+    addresses = [address for _, address, _ in SENSOR_PARTS.values()]
+    tx = transaction_bus(mcu_t, PAPER.bus, {a: BlockChip(mcu_t.clock) for a in addresses})
+    _, master = line_master(mcu_l, PAPER.bus, {a: BlockChip(mcu_l.clock) for a in addresses})
     for bus in (tx, master):
         for _ in range(int(PAPER.acquisition.mean_samples.accel)):
             for _, address, register in SENSOR_PARTS.values():
                 for offset in range(6):
                     bus.write_read(address, bytes(((register & 0x7F) + offset,)), 1)
-    assert clock_l.clock.now_ns == pytest.approx(clock_t.clock.now_ns, rel=0.02)
+    assert mcu_l.clock.now_ns == pytest.approx(mcu_t.clock.now_ns, rel=0.02)
     modelled = sum(x.total_ns for x in predict(PAPER).lines if "register read" in x.item)
-    assert clock_t.clock.now_ns == pytest.approx(modelled, rel=1e-6)
+    assert mcu_t.clock.now_ns == pytest.approx(modelled, rel=1e-6)
 
 
 def test_profile_names_and_what_if_options_are_checked():
