@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 
 from .board import Board
 from .chips.adxl345 import ADXL345
-from .chips.base import I2CRegisterPort
 from .chips.hmc5883l import HMC5883L
 from .chips.l3g4200d import L3G4200D
 from .chips.nrf24l01 import NRF24L01
@@ -104,7 +103,7 @@ def paper_rig(seed: int = 0, *, i2c_timing: I2CTiming | None = None,
                    power_on_ns=power_on_ns)
     mag.connect_input(world.source("magnetic_field", mount))
     mag.connect_pin("DRDY", uav.pin("HMC_DRDY"))
-    bus.attach(HMC5883L.ADDRESS, I2CRegisterPort(mag, HMC5883L.ADDRESS))
+    bus.attach(mag.i2c_address, mag.i2c_port())
     rig.chips["hmc5883l"] = mag
 
     gyro = L3G4200D(clock, rng=component_rng(seed, "l3g4200d"), misuse=misuse, ideal=ideal,

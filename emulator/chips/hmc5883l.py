@@ -29,7 +29,7 @@ from ..clock import Event, VirtualClock
 from ..errors import ConfigError, MisuseLog, check_choice
 from ..gpio import Pin
 from . import hmc5883l_map as ds
-from .base import ChannelSpec, SensorChip
+from .base import ChannelSpec, I2CRegisterPort, SensorChip
 from .hmc5883l_map import HMC5883L_MAP
 from .hmc5883l_physics import HMC5883LErrors, convert
 
@@ -135,6 +135,14 @@ class HMC5883L(SensorChip):
     def addresses(cls) -> tuple[int, ...]:
         """The IIC address(es) the part can answer at: 0x1E only (§0)."""
         return (ds.ADDRESS,)
+
+    @property
+    def i2c_address(self) -> int:
+        return ds.ADDRESS
+
+    def i2c_port(self) -> I2CRegisterPort:
+        """The IIC front end, to attach at :attr:`i2c_address`."""
+        return I2CRegisterPort(self, ds.ADDRESS)
 
     def describe(self) -> dict:
         """What this instance is (JSON-able): part, options, drawn errors."""

@@ -1,7 +1,7 @@
 """Every chip answers the line-level bus exactly as it answers the transaction-level bus.
 
-Parametrised over the register chips importable from ``emulator.chips`` (a chip declares its
-IIC address as ``i2c_address``; one with its own front end provides ``i2c_port(address)``) and
+Parametrised over the IIC register chips importable from ``emulator.chips`` (a chip declares
+its IIC address as ``i2c_address`` and gives its front end with ``i2c_port()``) and
 the test chip of these tests. The same script runs on both buses: every readable register read
 alone, bursts over the whole map, and every writable register written back with the value it
 holds (exercising the write path without changing the chip's mode). Results, register state,
@@ -32,7 +32,8 @@ def _chip_classes() -> list[type]:
         for obj in vars(module).values():
             if (isinstance(obj, type) and issubclass(obj, RegisterChip)
                     and obj.__module__ == module.__name__
-                    and getattr(obj, "register_map", None) is not None):
+                    and getattr(obj, "register_map", None) is not None
+                    and hasattr(obj, "i2c_port")):
                 found.append(obj)
     return found
 
@@ -45,7 +46,7 @@ def _port(chip: RegisterChip):
     assert isinstance(address, int), (
         f"{type(chip).__name__} declares no IIC address: give it an int 'i2c_address'")
     factory = getattr(chip, "i2c_port", None)
-    return address, factory(address) if factory is not None else I2CRegisterPort(chip, address)
+    return address, factory() if factory is not None else I2CRegisterPort(chip, address)
 
 
 def _script(regmap) -> list[tuple]:
