@@ -28,6 +28,7 @@ from fusion.gyro_integrator import GyroIntegrator
 from fusion.madgwick2011 import Madgwick2011
 from fusion.mahony import Mahony
 from fusion.paper_filter import PaperFilter
+from fusion.paper_filter_printed import PaperFilterAsPrinted
 from fusion.quaternion import (
     dcm_to_euler,
     euler_deg_to_quaternion,
@@ -64,6 +65,7 @@ __all__ = [
     "Mahony",
     "MathOps",
     "PaperFilter",
+    "PaperFilterAsPrinted",
     "PaperFilterBank",
     "PerAxisCalibration",
     "accel_mag_euler",

@@ -23,7 +23,13 @@ from emulator.clock import VirtualClock
 from emulator.errors import ConfigError, check_choice
 from emulator.i2c import I2CTiming
 from emulator.mcu import ARITHMETICS, CORES, MCU, arithmetic_for
+from fusion import PaperFilter, PaperFilterAsPrinted
 from hil import costs
+
+# How the filter code evaluates the gradient of eq. 21-22: with shared subexpressions
+# (fusion.PaperFilter) or term by term as the paper prints it, the full 6 x 4 Jacobian times the
+# residuals (fusion.PaperFilterAsPrinted). Same results; different operation counts.
+GRADIENTS = {"factored": PaperFilter, "as-printed": PaperFilterAsPrinted}
 
 # The sensors' data blocks (datasheets): 6 data bytes each, little-endian X, Y, Z for the ADXL345
 # (DATAX0 0x32, adxl345.md 2.1) and the L3G4200D (OUT_X_L 0x28, SUB bit 7 = auto-increment,
@@ -141,11 +147,18 @@ class ComputeConfig:
     optimisation: str = "O2"
     inv_sqrt: str = "fast"
     accel_mag_attitude: bool = False  # the section 3.3 attitude computed every frame too
+    gradient: str = "factored"  # how the filter code evaluates grad f (GRADIENTS)
 
     def __post_init__(self) -> None:
         check_choice("core", self.core, CORES)
         check_choice("arithmetic", self.arithmetic, CORES[self.core].arithmetics)
         check_choice("inv_sqrt", self.inv_sqrt, ("fast", "exact"))
+        check_choice("gradient", self.gradient, tuple(GRADIENTS))
+
+    @property
+    def filter_type(self) -> type:
+        """The fusion class whose code this build runs (and whose operations are counted)."""
+        return GRADIENTS[self.gradient]
 
     def mcu(self, clock: VirtualClock | None = None) -> MCU:
         return MCU(clock or VirtualClock(), self.core, self.arithmetic,
@@ -170,7 +183,7 @@ class TimingProfile:
         acq = self.acquisition
         window = acq.mean_window or max(int(acq.mean_samples[s]) for s in SENSORS)
         return costs.cost_table(inv_sqrt=self.compute.inv_sqrt, mean_filter=mean_filter,
-                                mean_samples=window)
+                                mean_samples=window, filter_type=self.compute.filter_type)
 
     def mcu(self, clock: VirtualClock | None = None, mean_filter: Callable | None = None
             ) -> MCU:
@@ -365,15 +378,21 @@ S3 = ComputeConfig(arithmetic="gcc-single-double-libm", optimisation="O0", inv_s
 S4 = ComputeConfig(arithmetic="gcc-double", optimisation="O2", inv_sqrt="exact")
 S5 = ComputeConfig(arithmetic="gcc-double", optimisation="O0", inv_sqrt="exact")
 S5_WITH_TILT = replace(S5, accel_mag_attitude=True)
+# The paper's build: S3's arithmetic (float code calling the double libm, -O0), the filter
+# transcribed from the printed equations (J^T e term by term, normalisation by sqrt and
+# division), and the section 3.3 accelerometer/magnetometer attitude computed every frame.
+S3_AS_PRINTED = replace(S3, inv_sqrt="exact", gradient="as-printed", accel_mag_attitude=True)
 
 _PAPER_RATIONALE = (
     "Acquisition H2: the paper's sensor set is exactly the GY-80 module's, whose vendor demo "
     "reads every data register in its own transaction through an I2C_delay() countdown loop "
     "(i=6 is a value in circulation); that loop only survives an unoptimised build. Two "
-    "samples per sensor are averaged. Compute S5: the same -O0 build with double precision "
-    "throughout (C code calling sqrt/atan2/asin and using double constants), exact 1/sqrt "
-    "normalisation: the heaviest build the cycle data support, and the one closest to the "
-    "paper's attitude time.")
+    "samples per sensor are averaged. Compute S3 as printed: the same -O0 build (one build for "
+    "the whole firmware) of float code that calls the double libm (sqrt/atan2/asin without the "
+    "f suffix, timing-notes 2.3), with the filter transcribed from the paper's equations: the "
+    "gradient as J^T e with the full printed Jacobian (eq. 21-22), vectors normalised by sqrt "
+    "and division, and the section 3.3 accelerometer/magnetometer attitude (eq. 14-16) "
+    "computed every frame as the paper's algorithm section presents it.")
 _PAPER_EVIDENCE = (
     "A logic-analyser trace of SCL/SDA tells the bus hypotheses apart at once (transaction "
     "shape: 36 clocks per 1-byte register read vs 81 per 6-byte burst; SCL rate and its "
@@ -381,9 +400,11 @@ _PAPER_EVIDENCE = (
     "delay_us(2) at -O0); the ADXL345 FIFO in stream mode rules out single-register reads (each "
     "read pops a sample, adxl345.md 5.3); HMC5883L MODE writes every frame mean single-"
     "measurement mode. The map file's library symbols (__aeabi_d* vs __aeabi_f*) and a GPIO "
-    "toggle around the fusion call settle the compute hypotheses.")
+    "toggle around the fusion call settle the compute hypotheses; the listing of the fusion "
+    "routine shows whether the Jacobian is formed entry by entry.")
 
-PAPER = TimingProfile("paper", ("H2", "S5"), *H2, S5, _PAPER_RATIONALE, _PAPER_EVIDENCE)
+PAPER = TimingProfile("paper", ("H2", "S3P"), *H2, S3_AS_PRINTED, _PAPER_RATIONALE,
+                      _PAPER_EVIDENCE)
 
 _ALTERNATIVES = {
     "h1": (("H1", "S5"), *H1, S5,
@@ -411,6 +432,11 @@ _ALTERNATIVES = {
            "without f), -O2.", "__aeabi_f2d/__aeabi_d2f around each library call."),
     "s3": (("H2", "S3"), *H2, S3, "As S2 at -O0.", "As S2; no inlining, every value on the stack."),
     "s4": (("H2", "S4"), *H2, S4, "Double precision throughout, -O2.", "__aeabi_d* only."),
+    "s5": (("H2", "S5"), *H2, S5, "Double precision throughout, -O0, exact 1/sqrt, the filter "
+           "with shared subexpressions.", "__aeabi_d* only; no inlining."),
+    "s5-printed": (("H2", "S5P"), *H2, replace(S5, gradient="as-printed"),
+                   "S5 with the filter transcribed from the printed equations (J^T e).",
+                   "As S5; the Jacobian formed entry by entry in the listing."),
     "s5-tilt": (("H2", "S5+"), *H2, S5_WITH_TILT,
                 "S5 and the accelerometer/magnetometer attitude of section 3.3 computed every "
                 "frame as well (extra work inside the timed region).",

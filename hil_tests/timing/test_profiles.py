@@ -35,15 +35,12 @@ def test_paper_profile_attitude_time_is_within_the_accuracy_of_the_cycle_data(pa
     assert paper_budget.fusion_ms == pytest.approx(PAPER_ATTITUDE_MS, rel=CYCLE_DATA_ACCURACY)
 
 
-@pytest.mark.xfail(strict=True, reason="the fusion code in its heaviest supported build (S5) "
-                   "models 8 % under the paper's attitude time; docs/timing-model.md, 'What is "
-                   "not explained'")
 def test_paper_profile_gives_the_paper_attitude_time_within_5_percent(paper_budget):
     assert paper_budget.fusion_ms == pytest.approx(PAPER_ATTITUDE_MS, rel=0.05)
 
 
 def test_the_chosen_compute_hypothesis_is_the_closest_to_the_paper(paper_budget):
-    for name in ("s1", "s2", "s3", "s4", "s5-tilt"):
+    for name in ("s1", "s2", "s3", "s4", "s5", "s5-printed", "s5-tilt"):
         fusion = predict(profiles.profile(name)).fusion_ms
         assert abs(fusion - PAPER_ATTITUDE_MS) > abs(paper_budget.fusion_ms - PAPER_ATTITUDE_MS)
 
@@ -98,15 +95,26 @@ def test_hardware_iic_at_400_khz_cuts_acquisition(paper_budget):
 def test_the_m4f_fpu_cuts_single_precision_fusion_by_an_order_of_magnitude(paper_budget):
     m4_single = predict(what_if(PAPER, cpu="stm32f407-168", float_precision="single"))
     assert m4_single.fusion_ms < paper_budget.fusion_ms / 10
-    # the same double-precision code on the M4F: software doubles, little more than the clock
-    m4_double = predict(what_if(PAPER, cpu="stm32f407-168"))
-    ratio = paper_budget.fusion_ms / m4_double.fusion_ms
-    assert 168 / 72 * 0.9 < ratio < 4
+    # the paper's code as it is on the M4F: its float arithmetic moves to the FPU while its
+    # double libm calls stay in software, so it gains more than the clock ratio but far less
+    # than the all-single build
+    m4_same = predict(what_if(PAPER, cpu="stm32f407-168"))
+    ratio = paper_budget.fusion_ms / m4_same.fusion_ms
+    assert 168 / 72 < ratio < paper_budget.fusion_ms / m4_single.fusion_ms / 3
+    # all-double code gains little more than the clock ratio (double stays in software)
+    s5 = predict(profiles.profile("s5"))
+    s5_m4 = predict(what_if(profiles.profile("s5"), cpu="stm32f407-168"))
+    assert 168 / 72 * 0.9 < s5.fusion_ms / s5_m4.fusion_ms < 4
 
 
-def test_single_precision_halves_the_paper_build(paper_budget):
+def test_float_precision_moves_the_paper_build_the_right_way(paper_budget):
+    # the paper's build calls the double libm from float code: single-precision libm calls
+    # save time, double arithmetic throughout costs far more, and acquisition does not move
     single = predict(what_if(PAPER, float_precision="single"))
-    assert single.fusion_ms < 0.6 * paper_budget.fusion_ms
+    double = predict(what_if(PAPER, float_precision="double"))
+    assert single.fusion_ms < 0.8 * paper_budget.fusion_ms
+    assert double.fusion_ms > 1.3 * paper_budget.fusion_ms
+    assert single.acquisition_ms == pytest.approx(paper_budget.acquisition_ms, rel=0.03)
 
 
 def test_the_gy80_loop_on_a_faster_cpu_overclocks_the_sensors():
