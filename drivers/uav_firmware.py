@@ -26,7 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from fusion import AccelMagEstimator, PaperFilter
+from fusion import AccelMagEstimator, PaperFilter, PaperFilterAsPrinted
 
 from . import telemetry
 from .acquisition import mean_filter
@@ -40,6 +40,9 @@ SENSORS = ("accel", "gyro", "mag")
 READ_MODES = ("burst", "single_register")
 MAG_MODES = ("continuous", "single")
 ROUTINES = ("mean_filter", "calibrate", "attitude", "accel_mag_attitude")
+# How the fusion code evaluates the gradient (eq. 21-22): shared subexpressions, or the printed
+# Jacobian term by term; the same filter, different code (docs/fusion.md).
+FILTERS = {"factored": PaperFilter, "as-printed": PaperFilterAsPrinted}
 ACCEL_FULL_RES_LSB_PER_G = 256.0  # ADXL345 FULL_RES, adxl345.md 3.1
 HMC5883L_CONVERSION_US = 6000.0  # single measurement, command to data (hmc5883l.md 3.3)
 BOOT_SETTLE_US = 100_000.0  # after configuring: every sensor has produced fresh samples
@@ -89,6 +92,7 @@ class FirmwareSettings:
     acquisition: AcquisitionPlan = field(default_factory=AcquisitionPlan)
     sensors: SensorRates = field(default_factory=SensorRates)
     accel_mag_attitude: bool = False  # the section 3.3 attitude computed every frame too
+    gradient: str = "factored"  # a key of FILTERS
     transmit: bool = True
     radio: RadioLink = field(default_factory=RadioLink)
 
@@ -150,7 +154,11 @@ class UAVFirmware:
         self.settings = settings or FirmwareSettings()
         self.calibration = calibration or Calibration()
         period_s = self.settings.frame_period_ns / 1e9
-        self.filter = PaperFilter(self.settings.beta, self.settings.inclination_deg, period_s)
+        if self.settings.gradient not in FILTERS:
+            raise ValueError(f"gradient={self.settings.gradient!r} is not allowed: one of "
+                             f"{', '.join(FILTERS)}")
+        self.filter = FILTERS[self.settings.gradient](self.settings.beta,
+                                                      self.settings.inclination_deg, period_s)
         self.accel_mag = AccelMagEstimator() if self.settings.accel_mag_attitude else None
         self.scheduler = FrameScheduler(clock, delay, self.settings.frame_period_ns,
                                         self.settings.scheduling)
