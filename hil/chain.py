@@ -10,6 +10,7 @@ on the serial port.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from drivers.acquisition import mean_filter
 from drivers.adxl345 import ADXL345Driver
@@ -28,7 +29,7 @@ from drivers.uav_firmware import (
 )
 from emulator.mcu import MCU
 from emulator.rigs import Rig, paper_rig
-from emulator.world import Airframe, Mount
+from emulator.world import STANDARD_GRAVITY, Airframe, Mount
 from hil.pc_link import TelemetryMonitor
 from hil.profiles import PAPER, SENSORS, TimingProfile
 
@@ -61,12 +62,23 @@ class Chain:
     ground: GroundStation
     monitor: TelemetryMonitor = field(default_factory=TelemetryMonitor)
     received: list = field(default_factory=list)
+    can: Any = None
 
     def frame(self) -> FrameRecord:
         """One UAV frame, then whatever the PC has received by then."""
         record = self.uav.frame()
         self.received.extend(self.monitor.feed(self.rig.pc_port.read()))
+        if self.can is not None:
+            t_ns = record.timing.start_ns + record.acquisition_ns + record.fusion_ns
+            g = STANDARD_GRAVITY
+            a = record.accel_g
+            self.can.publisher.publish(t_ns, record.quaternion, record.gyro_rad_s,
+                                       (a[0] * g, a[1] * g, a[2] * g), record.mag_gauss)
         return record
+
+    def attach_can(self, output: Any) -> None:
+        """Publish every frame's attitude on CAN (``hil.can_options.open_can_output``)."""
+        self.can = output
 
     def drain_pc(self) -> None:
         self.received.extend(self.monitor.feed(self.rig.pc_port.read()))

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from emulator.errors import ConfigError
 
 COMMANDS = {
+    "run": "run the paper's bench (or a scenario) and report beside the paper's figures",
     "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
 }
 

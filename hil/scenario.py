@@ -66,6 +66,9 @@ PHASE = {
                         help="length in seconds (when samples = 0)"),
     "settle_s": Field(float, 0.0, minimum=0.0, maximum=600.0, unit="s",
                       help="start of the phase left out of its statistics"),
+    "prepare_s": Field(float, 5.0, minimum=0.0, maximum=600.0, unit="s",
+                       help="the board holds the phase's starting attitude this long first, "
+                            "unrecorded (the filter converges after the move)"),
     "pitch_deg": Field(float, 0.0, minimum=-90.0, maximum=90.0, unit="deg",
                        help="held pitch (static, vibration)"),
     "roll_deg": Field(float, 0.0, minimum=-180.0, maximum=180.0, unit="deg",
@@ -95,6 +98,7 @@ class PhaseSpec:
     samples: int
     duration_s: float
     settle_s: float
+    prepare_s: float
     pitch_deg: float
     roll_deg: float
     yaw_deg: float
