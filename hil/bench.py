@@ -50,23 +50,57 @@ class PhaseResult:
         return {k: v[self.settle_frames:] for k, v in series.items()}
 
 
+RADIO_BATCHES = 20
+
+
 @dataclass
 class RadioResult:
+    """One radio run: which packets arrived (by sequence number) and what that gives."""
+
     distance_m: float
-    sent: int
-    received: int
+    delivered: np.ndarray  # one flag per packet sent, in order
     corrupt_frames: int
+
+    @property
+    def sent(self) -> int:
+        return int(len(self.delivered))
+
+    @property
+    def received(self) -> int:
+        return int(self.delivered.sum())
 
     @property
     def loss(self) -> float:
         return 1.0 - self.received / self.sent if self.sent else 0.0
 
-    def as_dict(self) -> dict[str, Any]:
+    def confidence_interval(self) -> tuple[float, float]:
+        """95 % interval of the loss from batch means.
+
+        Losses cluster (a fade lasts longer than a frame, interference comes in bursts), so a
+        binomial interval would be too narrow; the spread of the loss over consecutive batches
+        of the run carries the clustering (Student t over the batch means).
+        """
+        lost = 1.0 - self.delivered.astype(float)
+        batches = RADIO_BATCHES if self.sent >= 10 * RADIO_BATCHES else max(2, self.sent // 10)
+        if self.sent < 2 * batches:
+            return 0.0, 1.0
+        means = np.array([b.mean() for b in np.array_split(lost, batches)])
+        half = _T95[batches - 1] * means.std(ddof=1) / math.sqrt(batches) if batches > 1 else 1.0
         p = self.loss
-        half = 1.96 * math.sqrt(max(p * (1 - p), 1e-12) / self.sent) if self.sent else 0.0
+        return max(0.0, p - half), min(1.0, p + half)
+
+    def as_dict(self) -> dict[str, Any]:
+        lo, hi = self.confidence_interval()
         return {"distance_m": self.distance_m, "sent": self.sent, "received": self.received,
-                "loss": p, "loss_ci95": [max(0.0, p - half), p + half],
+                "loss": self.loss, "loss_ci95": [lo, hi],
                 "corrupt_uart_frames": self.corrupt_frames}
+
+
+# Student t 97.5 % quantiles by degrees of freedom (1 .. 30)
+_T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
+        9: 2.262, 10: 2.228, 11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 16: 2.120,
+        17: 2.110, 18: 2.101, 19: 2.093, 20: 2.086, 21: 2.080, 22: 2.074, 23: 2.069,
+        24: 2.064, 25: 2.060, 26: 2.056, 27: 2.052, 28: 2.048, 29: 2.045, 30: 2.042}
 
 
 @dataclass
@@ -171,7 +205,7 @@ class Bench:
         radio = uav.radio
         step = max(1, packets // 50)
         label = f"radio {distance_m:g} m"
-        seq = uav.seq
+        seq = seq0 = uav.seq
         for i in range(packets):
             start = mcu.monotonic_ns()
             radio.send(telemetry.pack_telemetry(seq, 0.0, 0.0, 0.0, 0))
@@ -186,8 +220,13 @@ class Bench:
         chain.drain_pc()
         uav.seq = seq
         self.progress(label, 1.0)
-        received = len(chain.received) - before
-        return RadioResult(distance_m, packets, received, tracker.decoder.corrupt - corrupt_before)
+        first = seq0
+        delivered = np.zeros(packets, dtype=bool)
+        for item in chain.received[before:]:
+            index = (item.seq - first) % telemetry.SEQ_MODULUS
+            if index < packets:
+                delivered[index] = True
+        return RadioResult(distance_m, delivered, tracker.decoder.corrupt - corrupt_before)
 
     # -- the whole bench ------------------------------------------------------------------------
     def run(self) -> BenchResult:
