@@ -15,6 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from hil.stats import unwrap_about_mean, wrap_deg
+
 AXES = ("pitch", "roll", "yaw")
 
 
@@ -23,8 +25,11 @@ def turntable(path: Path, t_s: np.ndarray, truth: Mapping[str, np.ndarray],
     """Input and output per axis against time (the paper's Fig. 6)."""
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     for ax, name in zip(axes, AXES, strict=True):
-        ax.plot(t_s, truth[name], label="turntable input", linewidth=1.6)
-        ax.plot(t_s, estimate[name], label="attitude output", linewidth=1.0)
+        # continuous angles (yaw near 180 deg would jump between +-180 otherwise)
+        true_angle = unwrap_about_mean(truth[name])
+        shown = true_angle + wrap_deg(np.asarray(estimate[name]) - true_angle)
+        ax.plot(t_s, true_angle, label="turntable input", linewidth=1.6)
+        ax.plot(t_s, shown, label="attitude output", linewidth=1.0)
         ax.set_ylabel(f"{name} (deg)")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right")

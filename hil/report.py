@@ -36,11 +36,17 @@ def _angles(phase: PhaseResult) -> dict[str, Any]:
     est = phase.kept(phase.estimate)
     out: dict[str, Any] = {axis: stats.angle_stats(est[axis]) for axis in AXES}
     tru = phase.kept(phase.truth)
-    out["error_vs_truth"] = {axis: stats.tracking_error(est[axis], tru[axis],
-                                                        1.0 / _rate(phase))
-                             for axis in AXES}
+    out["error_vs_truth"] = {axis: _error(phase, est[axis], tru[axis]) for axis in AXES}
     out["samples"] = int(len(est["pitch"]))
     return out
+
+
+def _error(phase: PhaseResult, estimate: np.ndarray, truth: np.ndarray) -> dict[str, float]:
+    """Error against truth; a lag only where the truth moves (turntable, trajectory)."""
+    error = stats.tracking_error(estimate, truth, 1.0 / _rate(phase))
+    if phase.spec.kind in ("static", "vibration"):
+        del error["lag_ms"]
+    return error
 
 
 def _rate(phase: PhaseResult) -> float:
@@ -79,9 +85,9 @@ def build_report(result: BenchResult) -> dict[str, Any]:
             report[name] = _angles(phase)
     report["turntable"] = _turntable(result)
     report["phases"] = {p.spec.name: {"kind": p.spec.kind, "frames": int(len(p.t_s)),
-                                      "error_vs_truth": {a: stats.tracking_error(
-                                          p.kept(p.estimate)[a], p.kept(p.truth)[a],
-                                          1.0 / _rate(p)) for a in AXES}}
+                                      "error_vs_truth": {a: _error(p, p.kept(p.estimate)[a],
+                                                                   p.kept(p.truth)[a])
+                                                         for a in AXES}}
                         for p in result.phases}
     report["timing"] = result.timing
     report["radio"] = [r.as_dict() for r in result.radio]

@@ -14,9 +14,11 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from .profiles import PROFILES
 from .schema import Field, ScenarioError, check_value, schema_markdown, validate_table
 
 PHASE_KINDS = ("static", "vibration", "turntable", "trajectory")
+PAPER_AIRFRAME_HARD_IRON_GAUSS = (0.06, -0.04, 0.03)
 TURNTABLE_AXES = ("pitch", "roll", "yaw")
 
 TOP = {
@@ -24,7 +26,8 @@ TOP = {
     "description": Field(str, "", help="free text, copied into the report"),
 }
 RIG = {
-    "profile": Field(str, "paper", help="timing profile (see docs/timing-model.md)"),
+    "profile": Field(str, "paper", choices=tuple(PROFILES),
+                     help="timing profile (see docs/timing-model.md)"),
     "i2c": Field(str, "profile", choices=("profile", "soft", "hw-100k", "hw-400k"),
                  help="IIC master; 'profile' keeps the profile's"),
     "cpu": Field(str, "stm32f103-72", choices=("stm32f103-72", "stm32f407-168"),
@@ -221,6 +224,9 @@ def paper_bench(quick: bool = False, seed: int = 0) -> Scenario:
     raw = {
         "seed": seed,
         "description": "Peng et al. 2015 bench" + (" (quick)" if quick else ""),
+        # a small airframe's own magnetisation (motors, battery leads), so the magnetometer
+        # calibration has an offset to remove, as in the paper's Fig. 2
+        "rig": {"hard_iron_gauss": list(PAPER_AIRFRAME_HARD_IRON_GAUSS)},
         "calibration": {"face_hold_s": 1.0 if quick else 2.0,
                         "gyro_still_s": 1.0 if quick else 4.0,
                         "mag_tumble_s": 12.0 if quick else 40.0},

@@ -73,3 +73,19 @@ def test_schema_docs_list_every_table():
     docs = schema_docs()
     for table in ("[rig]", "[calibration]", "[radio]", "[[phase]]", "distance_m"):
         assert table in docs
+
+
+def test_scenario_docs_carry_the_current_schema():
+    from pathlib import Path
+
+    docs = (Path(__file__).parents[2] / "docs" / "scenarios.md").read_text()
+    assert schema_docs() in docs, "docs/scenarios.md is stale: regenerate its Keys section"
+
+
+def test_example_scenarios_load():
+    from pathlib import Path
+
+    examples = sorted((Path(__file__).parents[2] / "docs" / "examples").glob("*.toml"))
+    assert examples
+    for path in examples:
+        assert load_scenario(path).phases
