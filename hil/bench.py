@@ -237,6 +237,7 @@ class Bench:
         calibration = None
         if cal_settings["accel"] or cal_settings["gyro"] or cal_settings["mag"]:
             calibration = calibrate(self.chain, cal_settings)
+            self.chain.uav.scheduler.start()  # the frame loop starts (again) after calibrating
         self.progress("calibration", 1.0)
         result = BenchResult(scenario, calibration)
         self._records = []
