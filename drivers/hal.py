@@ -29,6 +29,13 @@ class I2CMaster(Protocol):
 
 
 @runtime_checkable
+class BusRecovery(Protocol):
+    """An IIC master that can free a bus held by a slave: nine SCL clocks, then STOP."""
+
+    def recover(self) -> bool: ...
+
+
+@runtime_checkable
 class SPIDevice(Protocol):
     """One SPI chip select: ``transfer`` holds CS low for the whole exchange."""
 

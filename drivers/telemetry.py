@@ -35,7 +35,7 @@ from enum import IntFlag
 
 
 class Status(IntFlag):
-    """Status bits of a telemetry payload; bits 6-15 are reserved and sent as 0."""
+    """Status bits of a telemetry payload; bits 8-15 are reserved and sent as 0."""
 
     ACCEL_FAULT = 1 << 0   # the accelerometer did not answer or failed its ID check
     GYRO_FAULT = 1 << 1    # the gyroscope did not answer or failed its ID check
@@ -43,6 +43,8 @@ class Status(IntFlag):
     OVERRUN = 1 << 3       # the previous frame overran its 10 ms slot
     SATURATED = 1 << 4     # a sensor axis read at its full-scale limit in this frame
     CALIBRATED = 1 << 5    # calibration constants are applied to the sensor readings
+    STALE = 1 << 6         # a sensor's output did not change for several frames (stuck, dropout)
+    BUS_RECOVERED = 1 << 7  # the IIC bus failed in this frame and was recovered
 
 
 PAYLOAD = struct.Struct("<HhhhH")

@@ -30,7 +30,7 @@ from fusion import AccelMagEstimator, PaperFilter, PaperFilterAsPrinted
 
 from . import telemetry
 from .acquisition import mean_filter
-from .hal import Clock, Compute, Delay, DirectCompute
+from .hal import BusRecovery, Clock, Compute, Delay, DirectCompute
 from .l3g4200d import SENSITIVITY_DPS
 from .radio_link import RadioLink
 from .scheduler import FrameScheduler, FrameTiming
@@ -46,6 +46,14 @@ FILTERS = {"factored": PaperFilter, "as-printed": PaperFilterAsPrinted}
 ACCEL_FULL_RES_LSB_PER_G = 256.0  # ADXL345 FULL_RES, adxl345.md 3.1
 HMC5883L_CONVERSION_US = 6000.0  # single measurement, command to data (hmc5883l.md 3.3)
 BOOT_SETTLE_US = 100_000.0  # after configuring: every sensor has produced fresh samples
+READ_RETRIES = 1  # a failed sensor read is retried once, after a bus recovery
+STALE_FRAMES = 10  # identical raw means this many frames in a row: the sensor is stuck
+# Plausibility windows (firmware's choice, docs/faults.md): specific force magnitude in g
+# (the bench's motions stay well inside), and the field magnitude against the Earth's 0.46 G.
+ACCEL_PLAUSIBLE_G = (0.5, 1.6)
+MAG_PLAUSIBLE_GAUSS = (0.2, 0.8)
+GYRO_SATURATION_LSB = 32767
+ACCEL_SATURATION_LSB = 4095  # 13-bit full resolution at +-16 g
 
 
 @dataclass(frozen=True)
@@ -118,6 +126,19 @@ class Calibration:
 
 
 @dataclass
+class FaultCounters:
+    """What the firmware detected and did about it (docs/faults.md)."""
+
+    read_errors: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SENSORS, 0))
+    recoveries: int = 0
+    implausible: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SENSORS, 0))
+    stale: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SENSORS, 0))
+    saturated: int = 0
+    tx_failed: int = 0
+    frames_without: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SENSORS, 0))
+
+
+@dataclass
 class FrameRecord:
     """What one frame did and when (times in ns on the firmware's clock)."""
 
@@ -137,13 +158,25 @@ class FrameRecord:
     mag_gauss: tuple[float, float, float]
 
 
+FAULT_BITS = {"accel": Status.ACCEL_FAULT, "gyro": Status.GYRO_FAULT, "mag": Status.MAG_FAULT}
+
+
+def _norm(v: tuple[float, float, float]) -> float:
+    return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+
+def _within(value: float, bounds: tuple[float, float]) -> bool:
+    return bounds[0] <= value <= bounds[1]
+
+
 class UAVFirmware:
     """The airborne firmware: boots the chips, then runs one frame per call of :meth:`frame`."""
 
     def __init__(self, accel: Any, gyro: Any, mag: Any, radio: Any, *, clock: Clock,
                  delay: Delay, compute: Compute | None = None,
                  settings: FirmwareSettings | None = None,
-                 calibration: Calibration | None = None) -> None:
+                 calibration: Calibration | None = None,
+                 bus_recovery: BusRecovery | None = None) -> None:
         self.accel = accel
         self.gyro = gyro
         self.mag = mag
@@ -162,6 +195,10 @@ class UAVFirmware:
         self.accel_mag = AccelMagEstimator() if self.settings.accel_mag_attitude else None
         self.scheduler = FrameScheduler(clock, delay, self.settings.frame_period_ns,
                                         self.settings.scheduling)
+        self.bus_recovery = bus_recovery
+        self.faults = FaultCounters()
+        self._last_good: dict[str, tuple[float, float, float]] = {}
+        self._repeats = dict.fromkeys(SENSORS, 0)
         self.seq = 0
         self.previous_overrun = False
         self._window: dict[str, deque] = {}
@@ -219,18 +256,55 @@ class UAVFirmware:
                     self.delay.delay_us(remaining)
             read = self._read(sensor)
             t0 = clock.monotonic_ns()
-            try:
-                samples = [read() for _ in range(plan.mean_samples[index])]
-            except OSError:
-                status |= (Status.ACCEL_FAULT, Status.GYRO_FAULT, Status.MAG_FAULT)[index]
-                samples = [(0, 0, 0)]
+            samples, recovered = self._read_with_retry(name, read, plan.mean_samples[index])
+            if recovered:
+                status |= Status.BUS_RECOVERED
             times.append((t0 + clock.monotonic_ns()) // 2)
+            if samples is None:
+                status |= FAULT_BITS[name]
+                means.append(None)
+                continue
             if plan.mean_window:
                 window = self._window[name]
                 window.extend(samples)
                 samples = list(window)
             means.append(run("mean_filter", mean_filter, samples))
         return (means[0], means[1], means[2]), (times[0], times[1], times[2]), status
+
+    def _read_with_retry(self, name: str, read: Callable[[], tuple[int, int, int]],
+                         count: int) -> tuple[list | None, bool]:
+        """Read ``count`` samples; on a bus error recover the bus and retry (limited)."""
+        recovered = False
+        for attempt in range(READ_RETRIES + 1):
+            try:
+                return [read() for _ in range(count)], recovered
+            except OSError:
+                self.faults.read_errors[name] += 1
+                if attempt < READ_RETRIES and self.bus_recovery is not None:
+                    self.bus_recovery.recover()
+                    self.faults.recoveries += 1
+                    recovered = True
+        return None, recovered
+
+    def _check(self, name: str, value: tuple[float, float, float] | None,
+               plausible: Callable[[tuple[float, float, float]], bool]) -> tuple[bool, bool]:
+        """(usable, stale) for one sensor's mean this frame."""
+        if value is None:
+            self._repeats[name] = 0
+            return False, False
+        stale = False
+        if value == self._last_good.get(name):
+            self._repeats[name] += 1
+            stale = self._repeats[name] >= STALE_FRAMES
+        else:
+            self._repeats[name] = 0
+        self._last_good[name] = value
+        if stale:
+            self.faults.stale[name] += 1
+        if not plausible(value):
+            self.faults.implausible[name] += 1
+            return False, stale
+        return not stale, stale
 
     def frame(self) -> FrameRecord:
         """Run one frame: acquire, calibrate, fuse, transmit; then wait for the next tick."""
@@ -241,11 +315,33 @@ class UAVFirmware:
         (a_raw, g_raw, m_raw), read_times, status = self._acquire()
         t_acq = clock.monotonic_ns()
         r = self._mag_scale
-        m_gauss = (m_raw[0] * r, m_raw[1] * r, m_raw[2] * r)
-        a, g, m = run("calibrate", self.calibration.apply, a_raw, g_raw, m_gauss)
+        zero = (0.0, 0.0, 0.0)
+        m_gauss = (m_raw[0] * r, m_raw[1] * r, m_raw[2] * r) if m_raw is not None else None
+        a, g, m = run("calibrate", self.calibration.apply, a_raw or zero, g_raw or zero,
+                      m_gauss or zero)
+        # plausibility: a sensor that failed, reads nonsense or is stuck is left out of the
+        # fusion (a zero vector: the filter skips that correction, docs/fusion.md)
+        ok_a, stale_a = self._check("accel", a_raw, lambda v: _within(
+            _norm(a) / ACCEL_FULL_RES_LSB_PER_G, ACCEL_PLAUSIBLE_G))
+        ok_g, stale_g = self._check("gyro", g_raw, lambda v: True)
+        ok_m, stale_m = self._check("mag", m_gauss, lambda v: _within(_norm(m),
+                                                                      MAG_PLAUSIBLE_GAUSS))
+        if stale_a or stale_g or stale_m:
+            status |= Status.STALE
+        saturated = (a_raw is not None and any(abs(v) >= ACCEL_SATURATION_LSB for v in a_raw)) \
+            or (g_raw is not None and any(abs(v) >= GYRO_SATURATION_LSB for v in g_raw))
+        if saturated:  # a clipped accelerometer misleads the tilt: fuse the gyro alone
+            self.faults.saturated += 1
+            status |= Status.SATURATED
+            ok_a = ok_a and not (a_raw is not None and any(
+                abs(v) >= ACCEL_SATURATION_LSB for v in a_raw))
+        for name, ok in (("accel", ok_a), ("gyro", ok_g), ("mag", ok_m)):
+            if not ok:
+                status |= FAULT_BITS[name]
+                self.faults.frames_without[name] += 1
         k = self._gyro_scale
-        gyro = (g[0] * k, g[1] * k, g[2] * k)
-        q = run("attitude", self.filter.update, gyro, a, m)
+        gyro = (g[0] * k, g[1] * k, g[2] * k) if ok_g else zero
+        q = run("attitude", self.filter.update, gyro, a if ok_a else zero, m if ok_m else zero)
         pitch, roll, yaw = self.filter.euler_deg
         if self.accel_mag is not None:
             run("accel_mag_attitude", self.accel_mag.update, gyro, a, m)
@@ -254,21 +350,24 @@ class UAVFirmware:
             status |= Status.CALIBRATED
         if self.previous_overrun:
             status |= Status.OVERRUN
-        if any(abs(v) >= 4095 for v in a_raw) or any(abs(v) >= 32767 for v in g_raw):
-            status |= Status.SATURATED
         tx_ok = None
         retransmits = 0
         if self.radio is not None and self.settings.transmit:
             payload = telemetry.pack_telemetry(self.seq, pitch, roll, yaw, status)
-            result = self.radio.send(payload)
-            tx_ok = bool(result.ok)
-            retransmits = int(getattr(result, "retransmits", 0))
+            try:
+                result = self.radio.send(payload)
+                tx_ok = bool(result.ok)
+                retransmits = int(getattr(result, "retransmits", 0))
+            except OSError:
+                tx_ok = False
+            if not tx_ok:
+                self.faults.tx_failed += 1
         t_tx = clock.monotonic_ns()
         timing = scheduler.end_frame()
         self.previous_overrun = timing.overrun
         record = FrameRecord(
             self.seq, timing, t_acq - start, t_fuse - t_acq, t_tx - t_fuse, read_times,
             (pitch, roll, yaw), q, int(status), tx_ok, retransmits, gyro,
-            tuple(v / ACCEL_FULL_RES_LSB_PER_G for v in a), m_gauss)
+            tuple(v / ACCEL_FULL_RES_LSB_PER_G for v in a), m_gauss or zero)
         self.seq = (self.seq + 1) % telemetry.SEQ_MODULUS
         return record
