@@ -1,0 +1,176 @@
+"""The nRF24L01(+) SPI command front end (nrf24l01.md §1.2-§1.5).
+
+Every frame (CSN low to CSN high) is one command byte and its data bytes. While the command byte
+is shifted in, STATUS -- as it was when the frame began -- is shifted out. Register reads and
+payload reads shift out LSByte first. What a write or a command does takes effect once its bytes
+have been clocked in (at the end of the exchange that carried them); payload writes are taken
+when CSN rises; a payload read removes the payload from the RX FIFO when CSN rises. Undocumented
+corners follow the reference's recommendations (§1.5): unknown opcodes act as NOP, over-long
+reads give 0x00, over-long register writes are ignored, MISO during written data bytes is 0x00.
+
+The chip cannot see the SPI clock, but it sees how long each exchange takes on the virtual clock;
+an exchange faster than the part's maximum SCK (10 MHz for the +, 8 MHz for the original, §1.2)
+is reported as misuse once.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from . import nrf24l01_regs as r
+
+if TYPE_CHECKING:
+    from .nrf24l01 import NRF24L01
+
+_IDLE, _READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD, _ACTIVATE, _IGNORE, _WIDTH = range(8)
+_READ_KINDS = (_READ, _READ_PAYLOAD, _WIDTH)
+_ZEROS = bytes(64)
+_BYTES = tuple(bytes((value,)) for value in range(256))
+
+
+def _kind(cmd: int) -> int:
+    """How a command byte's frame goes on (§1.3)."""
+    if cmd < r.W_REGISTER:
+        return _READ
+    if cmd < 0x40:
+        return _WRITE_REG
+    if cmd == r.R_RX_PAYLOAD:
+        return _READ_PAYLOAD
+    if cmd in (r.W_TX_PAYLOAD, r.W_TX_PAYLOAD_NOACK) or 0xA8 <= cmd <= 0xAF:
+        return _WRITE_PAYLOAD
+    if cmd == r.R_RX_PL_WID:
+        return _WIDTH
+    if cmd == r.ACTIVATE:
+        return _ACTIVATE
+    return _IGNORE
+
+
+_KIND_OF = tuple(_kind(cmd) for cmd in range(256))
+
+
+def _zeros(n: int) -> bytes:
+    return _ZEROS[:n] if n <= 64 else bytes(n)
+
+
+class NRF24L01Port:
+    """What the SPI bus talks to: ``bus.attach(cs, radio.port, mode=0)``."""
+
+    __slots__ = ("_cmd", "_fast_reported", "_kind", "_min_byte_ps", "_out", "_pending", "_pos",
+                 "_reg", "_wbuf", "_x_bytes", "_x_start", "chip")
+
+    def __init__(self, chip: NRF24L01) -> None:
+        self.chip = chip
+        self._min_byte_ps = 8 * 10**12 // chip.spi_max_hz
+        self._fast_reported = False
+        self._kind = _IDLE
+        self._cmd = 0
+        self._reg = 0
+        self._pos = 0
+        self._out = b""
+        self._wbuf = bytearray()
+        self._x_start: int | None = None
+        self._x_bytes = 0
+        self._pending: tuple | None = None
+
+    # -- bus side ---------------------------------------------------------------------------------
+    def spi_select(self) -> None:
+        self._kind = _IDLE
+        self._x_start = None
+
+    def spi_exchange(self, data: bytes) -> bytes:
+        now = self.chip.clock.now_ns
+        start = self._x_start
+        if start is not None and (now - start) * 1000 + 1000 < self._x_bytes * self._min_byte_ps:
+            self._too_fast(now)
+        if self._pending is not None:
+            self._apply()
+        n = len(data)
+        self._x_start = now
+        self._x_bytes = n
+        if not n:
+            return b""
+        if self._kind == _IDLE:
+            status = _BYTES[self.chip.regs.values[r.STATUS]]
+            self._begin(data[0])
+            if n == 1:
+                return status
+            return status + self._data(data[1:])
+        return self._data(data)
+
+    def spi_deselect(self) -> None:
+        chip = self.chip
+        start = self._x_start
+        if start is not None:
+            now = chip.clock.now_ns
+            if (now - start) * 1000 + 1000 < self._x_bytes * self._min_byte_ps:
+                self._too_fast(now)
+            self._x_start = None
+        if self._pending is not None:
+            self._apply()
+        kind = self._kind
+        self._kind = _IDLE
+        if kind == _WRITE_PAYLOAD:
+            chip.load_payload(self._cmd, bytes(self._wbuf))
+        elif kind == _READ_PAYLOAD and self._pos:
+            chip.pop_rx_payload()
+
+    # -- commands ---------------------------------------------------------------------------------
+    def _begin(self, cmd: int) -> None:
+        chip = self.chip
+        self._cmd = cmd
+        self._pos = 0
+        kind = self._kind = _KIND_OF[cmd]
+        if kind == _READ:
+            self._out = chip.register_bytes(cmd & r.REGISTER_MASK)
+        elif kind == _WRITE_REG:
+            self._reg = cmd & r.REGISTER_MASK
+        elif kind == _WRITE_PAYLOAD:
+            self._wbuf = bytearray()
+        elif kind == _READ_PAYLOAD:
+            self._out = chip.rx_head_payload()
+        elif kind == _WIDTH:
+            self._out = _BYTES[chip.rx_payload_width()]
+        elif kind == _IGNORE:
+            if cmd == r.FLUSH_TX:
+                self._pending = (chip.flush_tx,)
+            elif cmd == r.FLUSH_RX:
+                self._pending = (chip.flush_rx,)
+            elif cmd == r.REUSE_TX_PL:
+                self._pending = (chip.reuse_tx_payload,)
+            elif cmd != r.NOP:
+                chip.report(f"unknown SPI command 0x{cmd:02X} treated as NOP")
+
+    def _data(self, data: bytes) -> bytes:
+        kind = self._kind
+        n = len(data)
+        pos = self._pos
+        self._pos = pos + n
+        if kind in _READ_KINDS:
+            out = self._out[pos:pos + n]
+            return out + _zeros(n - len(out)) if len(out) < n else out
+        if kind == _WRITE_REG:
+            self._pending = (self.chip.write_register_bytes, self._reg, pos, data)
+        elif kind == _WRITE_PAYLOAD:
+            self._wbuf += data
+        elif kind == _ACTIVATE and pos == 0:
+            self._pending = (self.chip.activate, data[0])
+        return _zeros(n)
+
+    def _apply(self) -> None:
+        """Carry out what the previous exchange clocked in (its last bit has arrived now)."""
+        action, *args = self._pending
+        self._pending = None
+        action(*args)
+
+    def _too_fast(self, now: int) -> None:
+        """The last exchange took less than its bytes need at the maximum SCK (the bus rounds
+        each exchange down to whole nanoseconds: one is allowed). Reported once."""
+        elapsed_ps = (now - self._x_start) * 1000
+        if not self._fast_reported:
+            self._fast_reported = True
+            limit = f"the {self.chip.spi_max_hz / 1e6:g} MHz maximum of the {self.chip.part}"
+            if elapsed_ps <= 0:
+                self.chip.report(f"SPI exchange took no time: faster than {limit}")
+                return
+            hz = 8 * self._x_bytes * 10**12 // elapsed_ps
+            self.chip.report(f"SPI clock of about {hz / 1e6:.1f} MHz exceeds {limit}")
