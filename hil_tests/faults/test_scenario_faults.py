@@ -12,7 +12,7 @@ from hil.faults import KEYS, fault_schema_docs, install_faults, validate_fault
 from hil.scenario import load_scenario, parse_scenario
 from hil.schema import ScenarioError
 
-from .workload import DOCS, example_scenario, faulted_rig, run
+from .workload import DOCS, SPILoopback, example_scenario, faulted_rig, run
 
 
 def parse(*tables):
@@ -115,9 +115,20 @@ def test_a_run_with_the_docs_example_reaches_every_fault():
     assert missed == []
 
 
+def test_radio_by_board_is_the_radio_on_that_boards_spi():
+    scenario = parse({"kind": "radio.out_of_range", "radio": "uav"},
+                     {"kind": "radio.burst_loss", "radio": "ground"})
+    rig = paper_rig(0)
+    out_of_range, burst = install_faults(rig, scenario.faults, 0)
+    assert out_of_range.radio is rig.chips["nrf24l01"]
+    assert burst.radio is rig.chips["nrf24l01_ground"]
+    assert burst.describe()["parameters"] == {"radio": "nrf24l01_ground"}
+
+
 def test_radio_by_board_needs_a_radio_on_that_board():
     scenario = parse({"kind": "radio.out_of_range", "radio": "uav"})
     rig = paper_rig(0)
+    rig.uav.spi(0).replace_device(0, SPILoopback())
     with pytest.raises(ConfigError, match=r"\[radio.out_of_range#1\] radio='uav' is not allowed"):
         install_faults(rig, scenario.faults, 0)
 

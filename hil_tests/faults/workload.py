@@ -1,9 +1,9 @@
 """A firmware-like workload on a faulted paper rig: what it observed, as one digest.
 
 Every 10 ms it reads the three sensors' data registers (recovering the IIC bus when arbitration
-is lost), sends a telemetry frame to the PC over the ground UART and a packet over the radio
-channel between two recording radios; everything it sees (bytes, errors, receptions, times)
-goes into a SHA-256 digest.
+is lost) and the radio's STATUS over SPI, sends a telemetry frame to the PC over the ground UART
+and a packet over the radio channel between two recording radios; everything it sees (bytes,
+errors, receptions, times) goes into a SHA-256 digest.
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ FRAME_NS = 10_000_000
 
 
 class SPILoopback:
-    """A device on a chip select that answers each byte with its complement."""
+    """A device that is not a radio, for a chip select: it answers each byte with its
+    complement."""
 
     def spi_select(self) -> None:
         """Nothing to do at the start of a frame."""
@@ -51,9 +52,6 @@ def example_scenario() -> Scenario:
 
 def faulted_rig(scenario: Scenario, seed: int):
     rig = paper_rig(seed)
-    for board in (rig.uav, rig.ground):
-        if 0 not in board.spi(0).chip_selects:
-            board.spi(0).attach(0, SPILoopback())  # where the nRF24L01+ sits on the boards
     registry = install_faults(rig, scenario.faults, seed)
     return rig, registry
 
@@ -80,7 +78,7 @@ def run(scenario: Scenario, seed: int, duration_s: float = 10.0) -> tuple[str, d
                 digest.update(b"arbitration %d" % bus.recover())
             except OSError as error:
                 digest.update(b"errno %d" % error.errno)
-        digest.update(spi.transfer(bytes((frame & 0xFF, 0x00))))
+        digest.update(spi.transfer(bytes((0x07, 0xFF))))  # R_REGISTER STATUS on the radio
         uart.write(encode_frame(frame & 0xFFFF, bytes(16)))
         bits, nbits = esb_packet(ADDRESS, frame.to_bytes(4, "big"), pid=frame % 4)
         rig.channel.transmit(air_packet(uav_radio, rig.clock.now_ns, bits, nbits))
