@@ -25,14 +25,20 @@ import numpy as np
 
 from drivers import telemetry
 from emulator import motion
+from emulator.faults import FaultRegistry
 from emulator.world import Airframe, Hold, Mount
 from hil.calibrate import CalibrationRun, calibrate
 from hil.chain import Chain, build_chain
+from hil.faults import install_faults
 from hil.profiles import profile as named_profile
 from hil.profiles import what_if
 from hil.scenario import PhaseSpec, Scenario
 
 Progress = Callable[[str, float], None]
+LINK_SETTLE_US = 20_000.0
+FAULT_FLAGS = (telemetry.Status.ACCEL_FAULT | telemetry.Status.GYRO_FAULT
+               | telemetry.Status.MAG_FAULT | telemetry.Status.STALE
+               | telemetry.Status.BUS_RECOVERED)
 AXES = ("pitch", "roll", "yaw")
 
 
@@ -111,7 +117,8 @@ class BenchResult:
     radio: list[RadioResult] = field(default_factory=list)
     timing: dict[str, Any] = field(default_factory=dict)
     chips: dict[str, Any] = field(default_factory=dict)
-    delivery: dict[str, Any] = field(default_factory=dict)
+    accounting: dict[str, Any] = field(default_factory=dict)
+    faults: list[dict[str, Any]] = field(default_factory=list)
 
 
 def scenario_profile(scenario: Scenario):
@@ -156,6 +163,7 @@ class Bench:
             mount=Mount.misaligned(*rig["misalignment_deg"]) if any(rig["misalignment_deg"])
             else None,
             airframe=Airframe(hard_iron_gauss=tuple(rig["hard_iron_gauss"])))
+        self.faults = FaultRegistry()
 
     # -- the parts ------------------------------------------------------------------------------
     def run_phase(self, spec: PhaseSpec) -> PhaseResult:
@@ -216,7 +224,7 @@ class Bench:
                 mcu.delay_us((period_ns - spent) / 1000)
             if i % step == 0:
                 self.progress(label, i / packets)
-        mcu.delay_us(20_000)  # let the last frames reach the PC
+        mcu.delay_us(LINK_SETTLE_US)  # let the last frames reach the PC
         chain.drain_pc()
         uav.seq = seq
         self.progress(label, 1.0)
@@ -241,14 +249,49 @@ class Bench:
         self.progress("calibration", 1.0)
         result = BenchResult(scenario, calibration)
         self._records = []
+        # fault times count from the first phase (after calibration, as a test flight starts)
+        self.faults = install_faults(self.chain.rig, scenario.faults, scenario.seed,
+                                     origin_s=self.chain.rig.clock.now_ns / 1e9)
         for spec in scenario.phases:
             result.phases.append(self.run_phase(spec))
         result.timing = self.timing_summary()
+        result.accounting = self.frame_accounting()
         for distance in scenario.distances_m:
             result.radio.append(self.run_radio(distance, scenario.radio["packets"]))
         result.chips = {name: chip.describe() for name, chip in self.chain.rig.chips.items()
                         if hasattr(chip, "describe")}
+        result.faults = self.faults.summary()
         return result
+
+    def frame_accounting(self) -> dict[str, Any]:
+        """Where every frame of the phases went: delivered, or lost, and where and why."""
+        chain = self.chain
+        chain.mcu.delay_us(LINK_SETTLE_US)  # the last frames reach the PC
+        chain.drain_pc()
+        uav = chain.uav
+        sent = len(self._records)
+        not_sent = uav.faults.tx_failed
+        at_ground = chain.ground.counters.received
+        forwarded = chain.ground.counters.forwarded
+        delivered = len(chain.received)
+        decoder = chain.monitor.decoder
+        faults = uav.faults
+        return {
+            "frames": sent,
+            "delivered": delivered,
+            "not_transmitted": not_sent,
+            "lost_on_air": sent - not_sent - at_ground,
+            "lost_on_uart": forwarded - delivered,
+            "uart_frames_failing_crc": decoder.corrupt,
+            "uart_bytes_skipped": decoder.skipped_bytes,
+            "ground_received": at_ground,
+            "frames_with_fault_flags": sum(1 for r in self._records if r.status & FAULT_FLAGS),
+            "firmware": {"read_errors": faults.read_errors, "bus_recoveries": faults.recoveries,
+                         "implausible": faults.implausible, "stale": faults.stale,
+                         "saturated_frames": faults.saturated,
+                         "frames_without": faults.frames_without,
+                         "tx_failed": faults.tx_failed},
+        }
 
     def timing_summary(self) -> dict[str, Any]:
         records = self._records

@@ -33,6 +33,8 @@ from emulator.world import STANDARD_GRAVITY, Airframe, Mount
 from hil.pc_link import TelemetryMonitor
 from hil.profiles import PAPER, SENSORS, TimingProfile
 
+I2C_TIMEOUT_US = 2000.0  # the firmware's IIC master gives up on a slave stretching SCL longer
+
 
 def firmware_settings(profile: TimingProfile, frame_rate_hz: float = 100.0,
                       link: RadioLink | None = None) -> FirmwareSettings:
@@ -104,8 +106,9 @@ def build_chain(seed: int = 0, profile: TimingProfile = PAPER, *, frame_rate_hz:
     radio = NRF24L01Driver(uav_board.spi(0).device(0), uav_board.pin("NRF_CE"),
                            uav_board.pin("NRF_IRQ"), delay=mcu, clock=mcu)
     settings = firmware_settings(profile, frame_rate_hz, link)
+    bus.set_timeout(I2C_TIMEOUT_US)
     uav = UAVFirmware(accel, gyro, mag, radio, clock=mcu, delay=mcu, compute=mcu,
-                      settings=settings, calibration=calibration)
+                      settings=settings, calibration=calibration, bus_recovery=bus)
     ground_radio = NRF24L01Driver(ground_board.spi(0).device(0), ground_board.pin("NRF_CE"),
                                   ground_board.pin("NRF_IRQ"), delay=ground_board,
                                   clock=ground_board)

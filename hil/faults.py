@@ -185,8 +185,8 @@ _KINDS: dict[str, _Kind] = {
 }
 
 
-def _timing(values: dict[str, Any]) -> FaultTiming:
-    return FaultTiming(values["at_s"], values["for_s"], values["every_s"],
+def _timing(values: dict[str, Any], origin_s: float = 0.0) -> FaultTiming:
+    return FaultTiming(values["at_s"] + origin_s, values["for_s"], values["every_s"],
                        values["probability"])
 
 
@@ -273,8 +273,10 @@ def _radio(rig: Any, board: str) -> object | None:
     raise ConfigError("radio", board, "a board whose SPI 0.0 carries a radio on the channel")
 
 
-def build_fault(rig: Any, spec: dict[str, Any], seed: int) -> tuple[Fault, Any]:
-    """The fault of one validated table, and what to install it on."""
+def build_fault(rig: Any, spec: dict[str, Any], seed: int,
+                origin_s: float = 0.0) -> tuple[Fault, Any]:
+    """The fault of one validated table, and what to install it on; its times count from
+    ``origin_s`` of virtual time (a bench starts them with its first phase)."""
     kind = _KINDS[spec["kind"]]
     options: dict[str, Any] = {}
     target: Any
@@ -298,17 +300,19 @@ def build_fault(rig: Any, spec: dict[str, Any], seed: int) -> tuple[Fault, Any]:
     for key in kind.options:
         if key not in options:
             options[key] = spec[key]
-    fault = kind.build(**options, timing=_timing(spec), name=spec["name"], seed=seed)
+    fault = kind.build(**options, timing=_timing(spec, origin_s), name=spec["name"], seed=seed)
     return fault, target
 
 
-def install_faults(rig: Any, faults: Iterable[dict[str, Any]], seed: int) -> FaultRegistry:
+def install_faults(rig: Any, faults: Iterable[dict[str, Any]], seed: int,
+                   origin_s: float = 0.0) -> FaultRegistry:
     """Build every validated ``[[fault]]`` table's fault and install it on ``rig`` (a
-    ``paper_rig``); returns the registry of installed faults, in table order."""
+    ``paper_rig``), its times counted from ``origin_s``; returns the registry of installed
+    faults, in table order."""
     registry = FaultRegistry()
     for spec in faults:
         try:
-            fault, target = build_fault(rig, spec, seed)
+            fault, target = build_fault(rig, spec, seed, origin_s)
             registry.add(fault)
             fault.install(target)
         except ConfigError as error:

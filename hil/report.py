@@ -90,6 +90,8 @@ def build_report(result: BenchResult) -> dict[str, Any]:
                                                          for a in AXES}}
                         for p in result.phases}
     report["timing"] = result.timing
+    report["accounting"] = result.accounting
+    report["faults"] = result.faults
     report["radio"] = [r.as_dict() for r in result.radio]
     if result.calibration is not None:
         report["calibration"] = result.calibration.report
@@ -199,5 +201,15 @@ def summary(report: dict[str, Any], wall_s: float) -> str:
             ref = f"< {paper * 100:.1f} %" if paper is not None else "-"
             lines.append(f"  {r['distance_m']:5.0f} m  {r['loss'] * 100:5.2f} % "
                          f"[{lo * 100:.2f}, {hi * 100:.2f}] of {r['sent']}   {ref}")
+    acc = report.get("accounting") or {}
+    if acc:
+        lines += ["", f"Frames {acc['frames']}: delivered {acc['delivered']}, lost on air "
+                      f"{acc['lost_on_air']}, lost on UART {acc['lost_on_uart']}, not sent "
+                      f"{acc['not_transmitted']}; "
+                      f"with fault flags {acc['frames_with_fault_flags']}"]
+    faults = report.get("faults") or []
+    if faults:
+        lines.append("Faults injected: " + ", ".join(
+            f"{f.get('name', f.get('kind'))} x{f.get('injected', 0)}" for f in faults))
     lines += ["", f"Wall time {wall_s:.1f} s"]
     return "\n".join(lines)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from hil.bench import Bench
 from hil.can_options import add_can_arguments, open_can_output
+from hil.faults import validate_fault
 from hil.report import build_report, host_info, summary, write_outputs
 from hil.scenario import load_scenario, paper_bench
 
@@ -52,7 +53,7 @@ class ProgressLine:
 
 def main(args: argparse.Namespace) -> int:
     if args.scenario:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario, fault_schema=validate_fault)
         if args.seed is not None:
             scenario = scenario.with_seed(args.seed)
     else:
