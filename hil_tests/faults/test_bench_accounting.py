@@ -24,7 +24,7 @@ def report(tmp_path_factory):
 
 def test_every_frame_is_accounted_for(report):
     acc = report["accounting"]
-    assert acc["frames"] == 1000
+    assert acc["frames"] == 1500  # 5 s at rest before the phase (prepare_s) and its 10 s
     assert (acc["delivered"] + acc["lost_on_air"] + acc["lost_on_uart"]
             + acc["not_transmitted"]) == acc["frames"]
     assert acc["lost_on_air"] > 0 and acc["lost_on_uart"] > 0  # out of range, UART faults
