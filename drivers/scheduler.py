@@ -9,7 +9,9 @@ Two styles, as STM32 firmware is written:
   therefore busy time plus the delay, and the rate drifts with the load (it is what the
   simplest tutorial firmware does).
 
-Nothing is hidden: every frame's start, busy time and lateness is returned and counted.
+Nothing is hidden: every frame's start, busy time and lateness is returned and counted, and
+:meth:`FrameScheduler.report` gives the account: frames, overruns, lost ticks, and the worst
+frame (which one, how long it ran, how far past its period).
 """
 
 from __future__ import annotations
@@ -32,6 +34,23 @@ class FrameTiming:
     overrun: bool
 
 
+@dataclass(frozen=True)
+class FrameAccount:
+    """The frame loop's account so far."""
+
+    frames: int
+    overruns: int
+    missed_ticks: int
+    period_ns: int
+    worst_busy_ns: int
+    worst_frame: int | None  # index of the frame that ran longest (None before the first)
+
+    @property
+    def worst_overrun_ns(self) -> int:
+        """How far the worst frame ran past its period (0 when no frame overran)."""
+        return max(0, self.worst_busy_ns - self.period_ns)
+
+
 class FrameScheduler:
     """Paces the frame loop at ``period_ns`` in the chosen style."""
 
@@ -48,6 +67,7 @@ class FrameScheduler:
         self.overruns = 0
         self.missed_ticks = 0
         self.worst_busy_ns = 0
+        self.worst_frame: int | None = None
         self._next_tick: int | None = None
         self._frame_start = 0
         self._late = 0
@@ -78,8 +98,10 @@ class FrameScheduler:
         busy = now - self._frame_start
         overrun = busy > self.period_ns
         timing = FrameTiming(self.frames, self._frame_start, busy, self._late, overrun)
+        if self.worst_frame is None or busy > self.worst_busy_ns:
+            self.worst_busy_ns = busy
+            self.worst_frame = self.frames
         self.frames += 1
-        self.worst_busy_ns = max(self.worst_busy_ns, busy)
         if overrun:
             self.overruns += 1
         if self.style == "timer":
@@ -92,3 +114,8 @@ class FrameScheduler:
         else:
             self.delay.delay_us(self.period_ns / 1000)
         return timing
+
+    def report(self) -> FrameAccount:
+        """Frames run, overruns, lost ticks and the worst frame so far."""
+        return FrameAccount(self.frames, self.overruns, self.missed_ticks, self.period_ns,
+                            self.worst_busy_ns, self.worst_frame)
