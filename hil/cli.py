@@ -17,6 +17,7 @@ from emulator.errors import ConfigError
 
 COMMANDS = {
     "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
+    "audit": "measure a frame's time budget from a run of the whole chain",
 }
 
 
