@@ -21,7 +21,7 @@ acquisition and the attitude solution, the nRF24L01+ timing rules (nrf24l01.md 3
 radio, byte times for the UART -- and says where they differ.
 
 ``python -m hil.audit --table`` prints the tables of docs/timing-model.md from the models'
-current output.
+current output; ``--update docs/timing-model.md`` rewrites them in place.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ import itertools
 import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 from drivers.acquisition import mean_filter
@@ -44,21 +45,27 @@ from drivers.scheduler import FrameAccount
 from drivers.soft_i2c import DELAY_ROUTINE, DelayLoopI2C, DelayUsI2C, MyiicDelays
 from drivers.telemetry import FRAME_OVERHEAD, Status
 from drivers.uav_firmware import FrameRecord, UAVFirmware
+from emulator.clock import VirtualClock
 from emulator.errors import ConfigError, check_choice
 from emulator.i2c import I2CTiming, I2CTransaction
 from emulator.i2c_lines import I2CLines, LineCosts
-from emulator.mcu import CORES, MCU
+from emulator.mcu import ARITHMETICS, CORES, MCU
 from emulator.radio.air import AirPacket
 from emulator.seeds import check_seed
-from emulator.soft_i2c import AlientekDelays
+from emulator.soft_i2c import AlientekDelays, transaction_ps
+from hil import costs
 from hil.chain import Chain, boot_chain, build_chain
 from hil.profiles import (
+    GRADIENTS,
     I2C_CHOICES,
+    PAPER,
     PROFILES,
+    SENSOR_MAX_SCL_HZ,
     SENSOR_PARTS,
     SENSORS,
     Budget,
     BusConfig,
+    ComputeConfig,
     TimingProfile,
     predict,
     profile,
@@ -736,6 +743,7 @@ def _with_differences(audit: Audit) -> Audit:
 
 # -- tables for the docs --------------------------------------------------------------------------
 TABLE_FRAMES = 40
+TABLE_MARKER = "<!-- table:{} -->"
 WHAT_IFS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("none (paper)", {}),
     ("`--mean-samples 4`", {"mean_samples": 4}),
@@ -786,10 +794,23 @@ def what_if_table(frames: int = TABLE_FRAMES) -> str:
         rows.append([label, f"{a.acquisition_ms:.2f}", f"{a.bus_ms:.2f}", f"{a.fusion_ms:.3f}",
                      f"{a.radio_ms:.2f}", f"{a.busy_ms:.2f}", f"{a.slack_ms:.2f}",
                      f"{a.overruns}/{a.frames}", f"{a.skew.accel_mag_ms:.2f}",
-                     f"{a.effective_rate_hz:.1f}"])
+                     f"{a.effective_rate_hz:.1f}", _notes(a)])
     return "\n".join(_table(("what-if", "acquisition ms", "bus ms", "attitude ms", "radio ms",
                              "busy ms", "slack ms", "overruns", "skew accel-mag ms",
-                             "rate Hz"), rows))
+                             "rate Hz", "notes"), rows))
+
+
+def _notes(a: Audit) -> str:
+    """What a what-if row needs said besides its figures."""
+    notes = []
+    r = a.radio
+    if r.auto_ack:
+        notes.append(f"ACK {r.ack_ms:.3f} ms; {r.retransmits} retransmissions of "
+                     f"+{r.per_retry_ms:.3f} ms, {r.lost} lost at MAX_RT")
+    scl = max(a.predicted.scl_hz)
+    if scl > SENSOR_MAX_SCL_HZ:
+        notes.append(f"SCL {scl / 1000:.0f} kHz, over the sensors' 400 kHz")
+    return "; ".join(notes)
 
 
 def budget_table(audit: Audit) -> str:
@@ -812,29 +833,178 @@ def budget_table(audit: Audit) -> str:
                  "", "", f"{radio.spi_ms:.3f}", f"{audit.share(radio.spi_ms):.1%}"])
     rows.append(["radio", "wait for TX_DS (CE to IRQ: settling and time on air)", "", "", "",
                  f"{radio.tx_ds_wait_ms:.3f}", f"{audit.share(radio.tx_ds_wait_ms):.1%}"])
-    rest = radio.radio_ms - radio.spi_ms - radio.tx_ds_wait_ms
-    rows.append(["radio", "CE pulse set-up, IRQ to STATUS read, delay calls", "", "", "",
-                 f"{rest:.3f}", f"{audit.share(rest):.1%}"])
+    rows.append(["radio", "IRQ to the STATUS read that sees it", "", "", "",
+                 f"{radio.notice_ms:.3f}", f"{audit.share(radio.notice_ms):.1%}"])
     rows.append(["frame", "slack", "", "", "", f"{audit.slack_ms:.3f}",
                  f"{audit.share(audit.slack_ms):.1%}"])
     return "\n".join(_table(("part", "item", "count", "SCL clocks", "each us", "ms",
                              "share"), rows))
 
 
+TABLE_ARITHMETICS = ("gcc-single", "gcc-single-double-libm", "gcc-double", "keil-single",
+                     "qfplib-single", "fpv4-single", "fpv4-single-double-libm", "fpv4-double")
+TABLE_OPS = ("add", "sub", "mul", "div", "sqrt", "sin", "cos", "asin", "atan2", "cmp", "i2f",
+             "neg")
+
+
+def _cycles_text(cycles: float) -> str:
+    return f"{cycles:.1f}".removesuffix(".0")
+
+
+def cycles_table() -> str:
+    """Cycles per call of each operation for each arithmetic (0 / 2 wait states) and source."""
+    rows = []
+    for name in TABLE_ARITHMETICS:
+        a = ARITHMETICS[name]
+        cells = []
+        for op in TABLE_OPS:
+            c0, c2 = (_cycles_text(c) for c in a.cycles[op])
+            cells.append(c0 if c0 == c2 else f"{c0} / {c2}")
+        rows.append([f"`{name}`", *cells, a.source])
+    return "\n".join(_table(("arithmetic", *TABLE_OPS, "source"), rows))
+
+
+def _counts_text(counts: Any) -> str:
+    return ", ".join(f"{n} {op}" for op, n in counts.items())
+
+
+def routines_table() -> str:
+    """Each routine of the paper's firmware: its counted operations, cycles and time."""
+    mcu = PAPER.mcu(mean_filter=mean_filter)
+    rows = []
+    for name, counts in mcu.costs.items():
+        label = ROUTINE_LABELS.get(name, "one I2C_delay() of the delay-loop IIC master")
+        build = PAPER.bus.loop_optimisation if name == DELAY_ROUTINE else mcu.optimisation
+        cycles = mcu.cycles(counts, build)
+        rows.append([f"`{name}`", label, _counts_text(counts), f"-{build}", f"{cycles:,.0f}",
+                     f"{mcu.routine_ns(name) / 1000:.2f}"])
+    return "\n".join(_table(("routine", "what", "counts (this version of the code)", "build",
+                             "cycles", "us"), rows))
+
+
+TABLE_BUILDS = (
+    ("stm32f103-72", "gcc-single", "O2", "fast"),
+    ("stm32f103-72", "gcc-single-double-libm", "O2", "fast"),
+    ("stm32f103-72", "gcc-single-double-libm", "O0", "exact"),
+    ("stm32f103-72", "gcc-double", "O2", "exact"),
+    ("stm32f103-72", "gcc-double", "O0", "exact"),
+    ("stm32f103-72", "keil-single", "O2", "fast"),
+    ("stm32f103-72", "qfplib-single", "O2", "fast"),
+    ("stm32f407-168", "fpv4-single", "O2", "fast"),
+    ("stm32f407-168", "fpv4-single-double-libm", "O0", "exact"),
+    ("stm32f407-168", "fpv4-double", "O2", "exact"),
+)
+
+
+def builds_table() -> str:
+    """The attitude solution's routines on each core and build, for both gradient codes."""
+    rows = []
+    for core, arithmetic, build, inv_sqrt in TABLE_BUILDS:
+        us = {}
+        for gradient in GRADIENTS:
+            compute = ComputeConfig(core, arithmetic, build, inv_sqrt, gradient=gradient)
+            mcu = compute.mcu()
+            mcu.set_costs(costs.cost_table(inv_sqrt=inv_sqrt, filter_type=compute.filter_type))
+            us[gradient] = {r: mcu.routine_ns(r) / 1000 for r in FUSION_ROUTINES}
+        printed = us["as-printed"]
+        rows.append([core, f"`{arithmetic}`", f"-{build}", inv_sqrt,
+                     f"{us['factored'][costs.ATTITUDE]:.1f}", f"{printed[costs.ATTITUDE]:.1f}",
+                     f"{printed[costs.ACCEL_MAG_ATTITUDE]:.1f}",
+                     f"{sum(printed.values()):.1f}"])
+    return "\n".join(_table(("core", "arithmetic", "build", "1/sqrt", "fusion step us "
+                             "(factored)", "fusion step us (as printed)",
+                             "section 3.3 us", "solution us (as printed + 3.3 + calibration)"),
+                            rows))
+
+
+TABLE_BUSES = (
+    ("ALIENTEK delay_us(2), -O2", BusConfig("alientek"), "O2"),
+    ("ALIENTEK delay_us(2), -O0", BusConfig("alientek"), "O0"),
+    ("ALIENTEK delay_us(3), -O0", BusConfig("alientek", bit_delay_us=3), "O0"),
+    ("GY-80 i = 6, -O0", BusConfig("gy80", loop_count=6), "O0"),
+    ("GY-80 i = 10, -O0", BusConfig("gy80", loop_count=10), "O0"),
+    ("hardware 100 kHz, polled SPL", BusConfig("hardware", hz=100_000), "O0"),
+    ("hardware 400 kHz, polled SPL", BusConfig("hardware", hz=400_000), "O0"),
+)
+
+
+def bus_table() -> str:
+    """Phase durations of each IIC master on the STM32F103 at 72 MHz."""
+    rows = []
+    for label, bus, build in TABLE_BUSES:
+        mcu = MCU(VirtualClock(), optimisation=build)
+        bus.install(mcu)
+        t = bus.timing(mcu)
+        write_hz, read_hz = bus.scl_hz(mcu)
+        one = transaction_ps(t, "register_read", data_bytes=1) / 1e6
+        six = transaction_ps(t, "register_read", data_bytes=6) / 1e6
+        rows.append([label, f"{t.start_ps / 1e6:.2f}", f"{t.write_byte_ps / 1e6:.2f}",
+                     f"{t.read_byte_ps / 1e6:.2f}", f"{t.stop_ps / 1e6:.2f}",
+                     f"{write_hz / 1000:.0f} / {read_hz / 1000:.0f}", f"{six:.1f}",
+                     f"{one:.1f}"])
+    return "\n".join(_table(("master, build", "START us", "write byte + ACK us",
+                             "read byte + ACK us", "STOP us", "SCL write / read kHz",
+                             "6-byte register read us", "1-byte register read us"), rows))
+
+
 def tables(frames: int = TABLE_FRAMES) -> str:
     """The generated tables of docs/timing-model.md, each under its marker line."""
     paper = run_audit(AuditOptions(frames=frames))
-    parts = [("profiles", profiles_table(frames)), ("paper-frame", budget_table(paper)),
+    parts = [("cycles", cycles_table()), ("routines", routines_table()),
+             ("builds", builds_table()), ("bus", bus_table()),
+             ("profiles", profiles_table(frames)), ("paper-frame", budget_table(paper)),
              ("what-ifs", what_if_table(frames))]
-    return "\n\n".join(f"<!-- table:{name} -->\n{body}" for name, body in parts)
+    return "\n\n".join(f"{TABLE_MARKER.format(name)}\n{body}" for name, body in parts)
+
+
+def _marker(line: str) -> str | None:
+    """The table name of a marker line, else None."""
+    name = line.strip().removeprefix("<!-- table:").removesuffix(" -->")
+    return name if line.strip() == TABLE_MARKER.format(name) else None
+
+
+def generated_tables(text: str) -> dict[str, str]:
+    """The table under each marker of ``text`` (``tables()`` output or a document), by name."""
+    found: dict[str, str] = {}
+    lines = text.splitlines()
+    for i, line in enumerate(lines):
+        name = _marker(line)
+        if name is not None:
+            body = itertools.takewhile(lambda row: row.startswith("|"), lines[i + 1:])
+            found[name] = "\n".join(body)
+    return found
+
+
+def update_doc(text: str, generated: str) -> str:
+    """``text`` with the table under each marker replaced by the generated one."""
+    new_tables = generated_tables(generated)
+    lines = text.splitlines()
+    out: list[str] = []
+    i = 0
+    while i < len(lines):
+        out.append(lines[i])
+        name = _marker(lines[i])
+        i += 1
+        if name in new_tables:
+            while i < len(lines) and lines[i].startswith("|"):
+                i += 1
+            out.extend(new_tables[name].splitlines())
+    return "\n".join(out) + ("\n" if text.endswith("\n") else "")
 
 
 def main(argv: Sequence[str] | None = None, out: Callable[[str], Any] = print) -> int:
     parser = argparse.ArgumentParser(prog="python -m hil.audit",
                                      description="Tables of docs/timing-model.md from the models")
     parser.add_argument("--table", action="store_true", help="print the generated tables")
+    parser.add_argument("--update", metavar="DOC",
+                        help="rewrite the tables under the markers of DOC in place")
     parser.add_argument("--frames", type=int, default=TABLE_FRAMES)
     args = parser.parse_args(argv)
+    if args.update:
+        path = Path(args.update)
+        path.write_text(update_doc(path.read_text(encoding="utf-8"), tables(args.frames)),
+                        encoding="utf-8")
+        return 0
     if not args.table:
         parser.print_help()
         return 0
