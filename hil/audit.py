@@ -359,7 +359,7 @@ class Audit:
     skew: SamplingSkew
     account: FrameAccount
     overrun_flags_at_pc: int
-    effective_rate_hz: float
+    effective_rate_hz: float | None  # frames per second from first to last start (None: 1 frame)
     predicted: Budget
     differences: tuple[str, ...]
     warnings: tuple[str, ...] = field(default=())
@@ -670,7 +670,7 @@ def _account(options: AuditOptions, chain: Chain, records: list[FrameRecord],
         routines=_routines(trace, n, mcu), radio=radio, uart=uart, skew=_skew(records),
         account=chain.uav.scheduler.report(),
         overrun_flags_at_pc=sum(1 for t in received if t.status & Status.OVERRUN),
-        effective_rate_hz=(n - 1) * 1e9 / span if span > 0 else 0.0,
+        effective_rate_hz=(n - 1) * 1e9 / span if span > 0 else None,
         predicted=predicted, differences=(), warnings=predicted.warnings)
     return _with_differences(audit)
 
@@ -794,7 +794,8 @@ def what_if_table(frames: int = TABLE_FRAMES) -> str:
         rows.append([label, f"{a.acquisition_ms:.2f}", f"{a.bus_ms:.2f}", f"{a.fusion_ms:.3f}",
                      f"{a.radio_ms:.2f}", f"{a.busy_ms:.2f}", f"{a.slack_ms:.2f}",
                      f"{a.overruns}/{a.frames}", f"{a.skew.accel_mag_ms:.2f}",
-                     f"{a.effective_rate_hz:.1f}", _notes(a)])
+                     "n/a" if a.effective_rate_hz is None else f"{a.effective_rate_hz:.1f}",
+                     _notes(a)])
     return "\n".join(_table(("what-if", "acquisition ms", "bus ms", "attitude ms", "radio ms",
                              "busy ms", "slack ms", "overruns", "skew accel-mag ms",
                              "rate Hz", "notes"), rows))

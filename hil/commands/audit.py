@@ -201,7 +201,9 @@ def format_audit(a: Audit) -> str:
         f"{a.frame_period_ms:g} ms frame); {u.forwarded} forwarded, {u.received_by_pc} decoded "
         "by the PC",
         f"Frame loop: {acc.frames} frames, {acc.overruns} overrun(s) ({worst}), "
-        f"{acc.missed_ticks} tick(s) missed, {a.effective_rate_hz:.2f} Hz; "
+        f"{acc.missed_ticks} tick(s) missed, "
+        + ("rate n/a (one frame)" if a.effective_rate_hz is None
+           else f"{a.effective_rate_hz:.2f} Hz") + "; "
         f"{a.overrun_flags_at_pc} telemetry packet(s) at the PC flag an overrun",
         f"Sampling skew (midpoints of the reads): accel->gyro {s.accel_gyro_ms:.3f} ms, "
         f"gyro->mag {s.gyro_mag_ms:.3f} ms, accel->mag {s.accel_mag_ms:.3f} ms "
@@ -210,8 +212,8 @@ def format_audit(a: Audit) -> str:
         f"{PAPER_ACQUISITION_MS:g} ms ({_pct(a.acquisition_ms, PAPER_ACQUISITION_MS)}); "
         f"attitude solution {a.fusion_ms:.3f} ms vs {PAPER_ATTITUDE_MS:g} ms "
         f"({_pct(a.fusion_ms, PAPER_ATTITUDE_MS)}); {1000 / a.frame_period_ms:g} Hz frame "
-        f"(paper {PAPER_RATE_HZ:g} Hz) " + ("without overrun" if not acc.overruns else
-                                            f"with {acc.overruns} overrun(s)"),
+        f"(paper {PAPER_RATE_HZ:g} Hz): busy {a.busy_ms:.3f} of {a.frame_period_ms:g} ms, "
+        + ("no overrun" if not acc.overruns else f"{acc.overruns} overrun(s)"),
         "",
         "Measured against analytic:",
         *(f"  - {d}" for d in a.differences),
