@@ -86,7 +86,6 @@ PAPER_ATTITUDE_MS = 0.96
 PAPER_RATE_HZ = 100.0
 
 PART_AT = {address: part for part, address, _ in SENSOR_PARTS.values()}
-W_TX_PAYLOAD = (0xA0, 0xB0)  # W_TX_PAYLOAD, W_TX_PAYLOAD_NOACK (nrf24l01.md 1.3)
 ROUTINE_LABELS = {
     "mean_filter": "mean filter (per sensor)",
     "calibrate": "calibration (eq. 3, 4, 7)",
