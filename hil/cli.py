@@ -18,6 +18,7 @@ from emulator.errors import ConfigError
 COMMANDS = {
     "run": "run the paper's bench (or a scenario) and report beside the paper's figures",
     "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
+    "audit": "measure a frame's time budget from a run of the whole chain",
 }
 
 
