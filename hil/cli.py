@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from emulator.errors import ConfigError
 
 COMMANDS = {
+    "serve": "run the chain in real time, its ground link on a pty or a serial port",
     "monitor": "decode a ground-link stream (pty, serial port, pyserial URL) and show it live",
     "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
 }
