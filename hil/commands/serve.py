@@ -162,9 +162,9 @@ def main(args: argparse.Namespace) -> int:
                                 publisher=can_out.publisher if can_out is not None else None,
                                 late_after_ns=late_after_ns,
                                 extra_wall_s=args.extra_wall_ms / 1e3)
-            print(where, flush=True)
             reporter = Reporter(late_after_ns, args.report_s)
             with StopRequest() as stop:
+                print(where, flush=True)
                 loop.run(args.duration, stop=lambda: bool(stop), report=reporter,
                          report_every_s=min(WARN_EVERY_S, args.report_s or WARN_EVERY_S))
             print(summary(loop, stop.signal_name), flush=True)
