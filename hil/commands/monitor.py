@@ -157,8 +157,9 @@ class LivePlot:
     def refresh(self) -> None:
         if not self.t:
             return
+        t = list(self.t)
         for name, line in self.lines.items():
-            line.set_data(self.t, self.values[name])
+            line.set_data(t, list(self.values[name]))
         end = self.t[-1]
         self.axes.set_xlim(max(0.0, end - self.window_s), max(end, self.window_s))
         self.axes.relim()

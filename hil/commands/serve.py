@@ -110,6 +110,13 @@ def _speed(tally: Tally) -> str:
     return f"host {speed:.0f}x real time" if math.isfinite(speed) else "host idle"
 
 
+def _cause(tally: Tally) -> str:
+    """Why frames were late: a host too slow, or one busy with other work."""
+    if tally.speed < 1:
+        return _speed(tally)
+    return f"{_speed(tally)}, fast enough: the delays are other load on the host"
+
+
 class Reporter:
     """Stderr lines: a warning for every stretch with late frames, a status line now and then."""
 
@@ -126,7 +133,7 @@ class Reporter:
             self._print(f"serve: behind real time: {interval.late} of {interval.frames} frames "
                         f"late (> {_ms(self.late_after_ns)}) in the last "
                         f"{interval.wall_ns / 1e9:.1f} s; lag now {_ms(snap.lag_ns)}, max "
-                        f"{_ms(interval.max_lag_ns)}; {_speed(interval)}")
+                        f"{_ms(interval.max_lag_ns)}; {_cause(interval)}")
         if self.status_every_ns and self._since_status_ns >= self.status_every_ns:
             self._since_status_ns = 0
             self._print(f"serve: {total.virtual_ns / 1e9:.1f} s: {total.frames} frames, "

@@ -26,11 +26,16 @@ STREAM_BPS = FRAME_RATE_HZ * FRAME_BYTES  # 1700 B/s when no packet is lost on t
 PTY_LINE = re.compile(r"^pty: (/dev/\S+)$")
 
 
+def child_env():
+    """This process's environment with the worktree first on the import path."""
+    paths = (str(ROOT), os.environ.get("PYTHONPATH", ""))
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in paths if p)}
+
+
 def start_serve(*argv):
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)}
     return subprocess.Popen([sys.executable, "-m", "hil.cli", "serve", *argv], cwd=ROOT,
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            env=child_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
 
 
 def first_line(proc, timeout_s=30.0):
@@ -141,13 +146,18 @@ def test_a_host_too_slow_is_reported_on_stderr_and_in_the_summary(capsys):
     assert "too slow to keep up" in summary
 
 
-def test_a_fast_host_prints_status_lines_and_no_warning(capsys):
+def test_a_fast_host_prints_status_lines_and_its_speed(capsys):
+    """Status lines at their interval; the host is faster than real time. (Whether a frame
+    is late here depends on the host's other load, which the loop reports but a test cannot
+    control; the fake-clock tests pin that down.)"""
     status = cli.main(["serve", "--pty", "--duration", "1.2", "--report-s", "0.5"])
     out, err = capsys.readouterr()
     assert status == 0
-    assert "behind real time" not in err
     assert len(re.findall(r"^serve: \d+\.\d s: \d+ frames, \d+ bytes, 0 dropped, lag ",
-                          err, re.M)) >= 2
+                          err, re.M)) in (2, 3)
+    assert "too slow" not in err
+    for warning in re.findall(r"^serve: behind real time: .*$", err, re.M):
+        assert warning.endswith("fast enough: the delays are other load on the host")
     assert re.search(r"; host \d+x real time$", out.splitlines()[-1])
 
 
