@@ -85,6 +85,9 @@ def test_serve_pty_streams_at_the_real_byte_rate_and_exits_cleanly():
     assert (decoder.corrupt, decoder.skipped_bytes) == (0, 0)
     samples = [unpack_telemetry(f.payload) for f in frames]
     assert len(samples) > 300
+    # nothing sent is lost at the end: the client has every frame from its first one on
+    forwarded = int(re.search(r" \((\d+) telemetry frames, ", summary).group(1))
+    assert len(frames) == forwarded - frames[0].seq
 
     # Virtual time follows the wall clock: the telemetry numbers received span as many 10 ms
     # frames as the wall time between their arrivals (a tenth of a second allows for the

@@ -10,6 +10,7 @@ from drivers.telemetry import PAYLOAD_SIZE, unpack_telemetry
 from emulator.motion import PAPER_TURNTABLE
 from hil.pc_link import FrameDecoder, open_pty
 from hil.realtime import RealTimeLoop
+from hil.serial_out import PtySink
 
 from .test_serve_realtime import turntable_chain
 
@@ -46,3 +47,35 @@ def test_pty_carries_decodable_frames_to_a_pyserial_client():
     assert all(len(f.payload) == PAYLOAD_SIZE for f in frames)
     assert all(_within_turntable(s) for s in samples)
     assert math.isclose(elapsed, 1.0, abs_tol=0.3)  # a second of virtual time took a second
+
+
+def test_closing_the_pty_lets_a_reading_client_have_the_last_bytes():
+    """Hanging up discards unread bytes, and pyserial's read raises on a hang-up, losing what
+    that call had gathered: the sink waits for the client to drain the line first."""
+    sink = PtySink()
+    client = serial.Serial(sink.slave_path, 115200, timeout=0.05)
+    received = bytearray()
+
+    def read_to_hangup():
+        while True:
+            try:
+                received.extend(client.read(4096))
+            except serial.SerialException:
+                return
+
+    reader = threading.Thread(target=read_to_hangup)
+    reader.start()
+    sink.write(b"a" * 1000)
+    sink.write(b"b" * 51)
+    sink.close()
+    reader.join(timeout=5)
+    client.close()
+    assert bytes(received) == b"a" * 1000 + b"b" * 51
+
+
+def test_closing_a_pty_nobody_reads_does_not_wait_long():
+    sink = PtySink()
+    sink.write(b"x" * 500)
+    started = time.monotonic()
+    sink.close()
+    assert time.monotonic() - started < 0.5
