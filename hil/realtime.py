@@ -15,7 +15,7 @@ wall second spent working, not sleeping) below 1x says why.
 
 The loop waits once per output, a few times per frame, rather than on every step of virtual
 time as :meth:`emulator.clock.VirtualClock.set_realtime` does (about 120 waits per frame, one
-per bus transaction and delay), which costs about five times the CPU for the same result.
+per bus transaction and delay), which costs about twice the CPU for the same result.
 """
 
 from __future__ import annotations

@@ -183,12 +183,11 @@ def open_live_plot(window_s: float) -> tuple[LivePlot | None, str]:
     if sys.platform not in ("darwin", "win32") and not (os.environ.get("DISPLAY")
                                                          or os.environ.get("WAYLAND_DISPLAY")):
         return None, "no display (DISPLAY and WAYLAND_DISPLAY are not set)"
-    import matplotlib
-    backend = matplotlib.get_backend()
+    import matplotlib.pyplot as plt  # picks the backend, falling back to agg without a GUI
+    backend = plt.get_backend()
     if backend.lower() in _non_interactive_backends():
         return None, f"matplotlib's backend {backend} cannot open a window"
     try:
-        import matplotlib.pyplot as plt
         figure = plt.figure("uavhil monitor")
         plot = LivePlot(figure, window_s, lambda: plt.fignum_exists(figure.number))
         plt.show(block=False)

@@ -131,17 +131,18 @@ def test_monitor_ends_when_the_port_goes_away():
 
 
 def test_monitor_command_on_a_pty_prints_the_summary(capsys):
+    cli.build_parser()  # every command module imported, so the port opens at once
     with open_pty() as pty:
         stream = build_stream()
         # after the monitor has opened the port (opening discards what was waiting)
-        timer = threading.Timer(0.3, pty.write, args=(stream,))
+        timer = threading.Timer(0.4, pty.write, args=(stream,))
         timer.start()
-        status = cli.main(["monitor", pty.slave_path, "--duration", "0.8", "--every", "0.2"])
+        status = cli.main(["monitor", pty.slave_path, "--duration", "1", "--every", "0.2"])
         timer.join()
     out, _ = capsys.readouterr()
     assert status == 0
     assert out.splitlines()[-1] == (
-        "monitor: 0.8 s: 114 frames, 6 lost on air (5.00 %), 3 lost on serial, 4 corrupt, "
+        "monitor: 1.0 s: 114 frames, 6 lost on air (5.00 %), 3 lost on serial, 4 corrupt, "
         "0 not telemetry, 44 bytes skipped")
 
 
@@ -161,7 +162,7 @@ def test_plot_without_a_display_falls_back_with_one_line(capsys, monkeypatch):
 
 def test_plot_on_a_non_interactive_backend_says_so(monkeypatch):
     monkeypatch.setenv("DISPLAY", ":99")
-    monkeypatch.setattr("matplotlib.get_backend", lambda: "agg")
+    monkeypatch.setattr("matplotlib.pyplot.get_backend", lambda: "agg")
     plot, reason = open_live_plot(10.0)
     assert plot is None and reason == "matplotlib's backend agg cannot open a window"
 
