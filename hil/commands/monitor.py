@@ -3,8 +3,9 @@
 PORT is anything pyserial's ``serial_for_url`` opens: a device (``/dev/ttyUSB0``, ``COM3``), the
 path ``uavhil serve --pty`` printed, or a URL (``loop://``, ``socket://host:port``,
 ``rfc2217://host:port``). The stream is decoded by :class:`hil.pc_link.TelemetryMonitor`: frames
-whose CRC fails are skipped and counted, losses are counted from sequence numbers, on the air
-(the UAV's telemetry numbers) and on the serial line (the ground station's frame numbers).
+whose CRC fails are skipped and counted, losses are counted from sequence numbers: on the
+serial line from the ground station's frame numbers, on the air from the UAV's telemetry
+numbers (less the packets whose frame was lost on the serial line).
 
 On a terminal one line is rewritten in place; otherwise a line is printed every ``--every``
 seconds. ``--plot`` adds a live matplotlib window when one can be opened, and says why not
@@ -63,6 +64,15 @@ def corrupt_frames(telemetry: TelemetryMonitor) -> int:
     return telemetry.decoder.corrupt + telemetry.decoder.bad_length
 
 
+def air_losses(telemetry: TelemetryMonitor) -> tuple[int, float]:
+    """Packets lost on the air: gaps in the UAV's telemetry numbers, less the frames lost on
+    the serial line (each carried one packet, so its number is missing too), and their share
+    of the packets sent."""
+    lost = max(0, telemetry.air.lost - telemetry.decoder.sequence.lost)
+    sent = lost + telemetry.air.received - telemetry.air.duplicates
+    return lost, lost / sent if sent else 0.0
+
+
 def status_line(telemetry: TelemetryMonitor, last: Telemetry | None) -> str:
     """One line: the latest sample and the counts so far."""
     if last is None:
@@ -70,19 +80,19 @@ def status_line(telemetry: TelemetryMonitor, last: Telemetry | None) -> str:
     else:
         head = (f"seq {last.seq:5d}  pitch {last.pitch_deg:+7.2f}  roll {last.roll_deg:+7.2f}  "
                 f"yaw {last.yaw_deg:+7.2f}  {flag_names(last.status)}")
-    air = telemetry.air
-    return (f"{head}  | frames {telemetry.decoder.frames}  lost on air {air.lost} "
-            f"({air.loss_ratio * 100:.2f} %)  lost on serial {telemetry.decoder.sequence.lost}  "
+    lost, ratio = air_losses(telemetry)
+    return (f"{head}  | frames {telemetry.decoder.frames}  lost on air {lost} "
+            f"({ratio * 100:.2f} %)  lost on serial {telemetry.decoder.sequence.lost}  "
             f"corrupt {corrupt_frames(telemetry)}")
 
 
 def summary(telemetry: TelemetryMonitor, elapsed_s: float, ended: str | None = None) -> str:
     """The closing line; ``ended`` says why when it was not the duration running out."""
     decoder = telemetry.decoder
-    air = telemetry.air
+    lost, ratio = air_losses(telemetry)
     how = f"{ended} after {elapsed_s:.1f} s" if ended else f"{elapsed_s:.1f} s"
     return (f"monitor: {how}: {decoder.frames} frames, "
-            f"{air.lost} lost on air ({air.loss_ratio * 100:.2f} %), "
+            f"{lost} lost on air ({ratio * 100:.2f} %), "
             f"{decoder.sequence.lost} lost on serial, {corrupt_frames(telemetry)} corrupt, "
             f"{telemetry.bad_payloads} not telemetry, {decoder.skipped_bytes} bytes skipped")
 

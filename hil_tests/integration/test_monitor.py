@@ -15,6 +15,7 @@ from hil import cli
 from hil.commands.monitor import (
     LivePlot,
     TerminalDisplay,
+    air_losses,
     flag_names,
     monitor_stream,
     open_live_plot,
@@ -74,14 +75,16 @@ def test_loop_stream_is_decoded_with_losses_and_corrupt_frames_counted():
     assert decoder.skipped_bytes == 2 * 5 + 2 * 17  # the garbage and the corrupt frames
     # the serial line lost the one frame never sent and the two the CRC threw away
     assert decoder.sequence.lost == 1 + 2
-    # the air lost 3; the frames lost on serial or corrupt are gaps in telemetry numbers too
+    # the frames lost on serial or corrupt are gaps in the telemetry numbers too; the monitor
+    # takes them out to count what the air lost
     assert telemetry.air.lost == 3 + 1 + 2
+    assert air_losses(telemetry) == (3, pytest.approx(3 / 117))
     assert result.last == Telemetry(119, 1.5, -2.25, 179.0 + 11.9, Status.CALIBRATED)
     assert result.ended is None
     lines = out.getvalue().splitlines()
     assert lines[-1].startswith("seq   119  pitch   +1.50  roll   -2.25  yaw +190.90  CALIBRATED")
     # corrupt: two CRC failures and two headers of impossible length
-    assert "frames 114  lost on air 6 (5.00 %)  lost on serial 3  corrupt 4" in lines[-1]
+    assert "frames 114  lost on air 3 (2.56 %)  lost on serial 3  corrupt 4" in lines[-1]
     assert 2 <= len(lines) <= 7  # one line per 0.2 s of a 1 s run, and the last one
 
 
@@ -142,7 +145,7 @@ def test_monitor_command_on_a_pty_prints_the_summary(capsys):
     out, _ = capsys.readouterr()
     assert status == 0
     assert out.splitlines()[-1] == (
-        "monitor: 1.0 s: 114 frames, 6 lost on air (5.00 %), 3 lost on serial, 4 corrupt, "
+        "monitor: 1.0 s: 114 frames, 3 lost on air (2.56 %), 3 lost on serial, 4 corrupt, "
         "0 not telemetry, 44 bytes skipped")
 
 
