@@ -146,6 +146,16 @@ def test_run_for_a_duration_covers_exactly_that_much_virtual_time():
     assert loop.stream.decoder.frames + loop.stream.air.lost >= 49
 
 
+def test_the_stream_does_not_depend_on_the_host_speed():
+    """Pacing only holds outputs back: a slow host sends the same bits, later."""
+    fast, fast_sink, _ = make_loop()
+    slow, slow_sink, _ = make_loop(extra_wall_s=0.02)
+    fast.run(0.3)
+    slow.run(0.3)
+    assert slow.total.late == slow.total.frames and fast.total.late == 0
+    assert b"".join(d for _, d in slow_sink.writes) == b"".join(d for _, d in fast_sink.writes)
+
+
 def test_spare_time_absorbs_host_work_without_late_frames():
     """2 ms of host work per frame fits in the frame's idle time: nothing is late."""
     loop, _, _ = make_loop(extra_wall_s=0.002)
