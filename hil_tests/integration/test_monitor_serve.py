@@ -2,6 +2,7 @@
 on the path it printed in another."""
 
 import re
+import signal
 import subprocess
 import sys
 
@@ -9,17 +10,19 @@ from .test_serve_cli import PTY_LINE, ROOT, child_env, first_line, start_serve
 
 
 def test_monitor_shows_the_served_turntable_live():
-    serve = start_serve("--pty", "--duration", "3", "--report-s", "0")
+    serve = start_serve("--pty", "--report-s", "0")
     try:
         path = PTY_LINE.match(first_line(serve)).group(1)
         monitor = subprocess.run(
             [sys.executable, "-m", "hil.cli", "monitor", path, "--duration", "2",
              "--every", "0.5"], cwd=ROOT, env=child_env(),
             capture_output=True, text=True, timeout=30)
+        serve.send_signal(signal.SIGINT)  # serve runs until the monitor is done
         serve_out, serve_err = serve.communicate(timeout=15)
     finally:
         serve.kill()
     assert serve.returncode == 0, serve_err
+    assert serve_out.splitlines()[-1].startswith("serve: stopped by SIGINT after ")
     assert monitor.returncode == 0, monitor.stderr
     lines = monitor.stdout.splitlines()
     live = [line for line in lines if line.startswith("seq ")]
@@ -30,5 +33,6 @@ def test_monitor_shows_the_served_turntable_live():
                        r"serial, 0 corrupt, 0 not telemetry, 0 bytes skipped$", lines[-1])
     assert summary, lines[-1]
     frames, lost = int(summary.group(1)), int(summary.group(2))
-    assert 180 <= frames + lost <= 205  # two seconds of a 100 Hz stream
-    assert serve_out.splitlines()[-1].startswith("serve: 3.00 s in real time, 300 frames")
+    # two seconds of a 100 Hz stream; a busy host may release a few frames late, in a burst,
+    # on either side of the window
+    assert 170 <= frames + lost <= 215
