@@ -17,8 +17,10 @@ from emulator.errors import ConfigError
 
 COMMANDS = {
     "run": "run the paper's bench (or a scenario) and report beside the paper's figures",
-    "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
     "audit": "measure a frame's time budget from a run of the whole chain",
+    "serve": "run the chain in real time, its ground link on a pty or a serial port",
+    "monitor": "decode a ground-link stream (pty, serial port, pyserial URL) and show it live",
+    "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
 }
 
 
