@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .hal import SerialPort
-from .radio_link import RadioLink
+from .nrf24l01 import RadioSettings
+from .radio_link import PAPER_LINK, configure_link
 from .telemetry import MAX_FRAME_PAYLOAD, FrameEncoder
 
 
@@ -28,16 +29,16 @@ class GroundCounters:
 class GroundStation:
     """Receiver firmware: an nRF24L01+ driver in, a UART out."""
 
-    def __init__(self, radio: Any, uart: SerialPort, link: RadioLink | None = None) -> None:
+    def __init__(self, radio: Any, uart: SerialPort, link: RadioSettings | None = None) -> None:
         self.radio = radio
         self.uart = uart
-        self.link = link or RadioLink()
+        self.link = link or PAPER_LINK
         self.encoder = FrameEncoder()
         self.counters = GroundCounters()
 
     def boot(self) -> None:
         self.radio.init()
-        self.radio.configure(**self.link.as_kwargs())
+        configure_link(self.radio, self.link)
         self.radio.start_listening()
 
     def service(self) -> int:

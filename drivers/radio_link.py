@@ -1,32 +1,22 @@
-"""The radio settings both ends of the telemetry link share."""
+"""The radio settings both ends of the telemetry link share.
+
+They are the nRF24L01+ driver's own :class:`~drivers.nrf24l01.RadioSettings`; the paper's link
+is 250 kbps, a 5-byte address, CRC on, and no retransmission (its loss figures are per packet),
+carrying the 10-byte telemetry payload.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict
 from typing import Any
 
+from .nrf24l01 import RadioSettings
 from .telemetry import PAYLOAD_SIZE
 
-
-@dataclass(frozen=True)
-class RadioLink:
-    """The radio settings both ends share (the paper: 250 kbps, 5-byte address, CRC on)."""
-
-    channel: int = 76
-    data_rate_bps: int = 250_000
-    power_dbm: int = 0
-    address: bytes = b"\xe7\xe7\xe7\xe7\xe7"
-    crc_bytes: int = 2
-    auto_ack: bool = False
-    retries: int = 0
-    retry_delay_us: int = 1500
-    payload_size: int = PAYLOAD_SIZE
-
-    def as_kwargs(self) -> dict[str, Any]:
-        return {"channel": self.channel, "data_rate_bps": self.data_rate_bps,
-                "power_dbm": self.power_dbm, "address": self.address,
-                "crc_bytes": self.crc_bytes, "auto_ack": self.auto_ack,
-                "retries": self.retries, "retry_delay_us": self.retry_delay_us,
-                "payload_size": self.payload_size}
+PAPER_LINK = RadioSettings(data_rate_bps=250_000, auto_ack=False, retries=0,
+                           payload_size=PAYLOAD_SIZE)
 
 
+def configure_link(radio: Any, link: RadioSettings) -> None:
+    """Configure ``radio`` (an :class:`~drivers.nrf24l01.NRF24L01Driver`) for ``link``."""
+    radio.configure(**asdict(link))

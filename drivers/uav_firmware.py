@@ -32,7 +32,8 @@ from . import telemetry
 from .acquisition import mean_filter
 from .hal import BusRecovery, Clock, Compute, Delay, DirectCompute
 from .l3g4200d import SENSITIVITY_DPS
-from .radio_link import RadioLink
+from .nrf24l01 import RadioSettings
+from .radio_link import PAPER_LINK, configure_link
 from .scheduler import FrameScheduler, FrameTiming
 from .telemetry import Status
 
@@ -102,7 +103,7 @@ class FirmwareSettings:
     accel_mag_attitude: bool = False  # the section 3.3 attitude computed every frame too
     gradient: str = "factored"  # a key of FILTERS
     transmit: bool = True
-    radio: RadioLink = field(default_factory=RadioLink)
+    radio: RadioSettings = PAPER_LINK
 
 
 @dataclass(frozen=True)
@@ -221,7 +222,7 @@ class UAVFirmware:
         self._gyro_scale = math.radians(SENSITIVITY_DPS[s.gyro_full_scale_dps])
         if self.radio is not None and self.settings.transmit:
             self.radio.init()
-            self.radio.configure(**self.settings.radio.as_kwargs())
+            configure_link(self.radio, self.settings.radio)
         self.window_reset()
         a, _, m = self._acquire()[0]
         r = self._mag_scale

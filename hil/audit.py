@@ -39,8 +39,8 @@ from drivers.acquisition import mean_filter
 from drivers.adxl345 import ADXL345Driver
 from drivers.hmc5883l import HMC5883LDriver
 from drivers.l3g4200d import L3G4200DDriver
-from drivers.nrf24l01 import T_STBY2A_US, time_on_air_us
-from drivers.radio_link import RadioLink
+from drivers.nrf24l01 import T_STBY2A_US, RadioSettings, time_on_air_us
+from drivers.radio_link import PAPER_LINK
 from drivers.scheduler import FrameAccount
 from drivers.soft_i2c import DELAY_ROUTINE, DelayLoopI2C, DelayUsI2C, MyiicDelays
 from drivers.telemetry import FRAME_OVERHEAD, Status
@@ -158,9 +158,9 @@ class AuditOptions:
         return what_if(profile(self.profile), i2c=self.i2c, cpu=self.cpu,
                        mean_samples=self.mean_samples, float_precision=self.float_precision)
 
-    def link(self) -> RadioLink:
+    def link(self) -> RadioSettings:
         """The paper's link, or auto-acknowledged with ``retries`` retransmissions."""
-        return RadioLink() if self.retries is None else RadioLink(auto_ack=True,
+        return PAPER_LINK if self.retries is None else replace(PAPER_LINK, auto_ack=True,
                                                                   retries=self.retries)
 
 
@@ -513,7 +513,7 @@ def _routines(trace: Sequence[tuple[str, int, int]], frames: int, mcu: MCU
                              _mean(calls[n]) / 1e6, mcu.routine_ns(n) / 1e6) for n in order)
 
 
-def radio_analytic_ms(link: RadioLink, spi_hz: int) -> float:
+def radio_analytic_ms(link: RadioSettings, spi_hz: int) -> float:
     """One ``send`` by the nRF24L01+ timing rules (nrf24l01.md 3.3, 4.4), first try.
 
     SPI upload of the command and payload, TX settling (Tstby2a) from the CE rising edge, the
@@ -531,7 +531,7 @@ def radio_analytic_ms(link: RadioLink, spi_hz: int) -> float:
 
 def _radio(records: Sequence[FrameRecord], windows: Sequence[tuple[int, int]],
            spi_log: Sequence[tuple], air: Sequence[AirRecord], ce_rises: Sequence[int],
-           irq_falls: Sequence[int], link: RadioLink, spi_hz: int) -> RadioTime:
+           irq_falls: Sequence[int], link: RadioSettings, spi_hz: int) -> RadioTime:
     spi_starts = [e[1] for e in spi_log]
     air_uav = [a for a in air if a.radio == "uav"]
     air_starts = [a.start_ns for a in air_uav]

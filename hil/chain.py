@@ -17,8 +17,8 @@ from drivers.adxl345 import ADXL345Driver
 from drivers.ground_station import GroundStation
 from drivers.hmc5883l import HMC5883LDriver
 from drivers.l3g4200d import L3G4200DDriver
-from drivers.nrf24l01 import NRF24L01Driver
-from drivers.radio_link import RadioLink
+from drivers.nrf24l01 import NRF24L01Driver, RadioSettings
+from drivers.radio_link import PAPER_LINK
 from drivers.uav_firmware import (
     AcquisitionPlan,
     Calibration,
@@ -37,7 +37,7 @@ I2C_TIMEOUT_US = 2000.0  # the firmware's IIC master gives up on a slave stretch
 
 
 def firmware_settings(profile: TimingProfile, frame_rate_hz: float = 100.0,
-                      link: RadioLink | None = None) -> FirmwareSettings:
+                      link: RadioSettings | None = None) -> FirmwareSettings:
     """The firmware build a timing profile describes."""
     acq = profile.acquisition
     return FirmwareSettings(
@@ -50,7 +50,7 @@ def firmware_settings(profile: TimingProfile, frame_rate_hz: float = 100.0,
                             mag_hz=acq.odr_hz.mag),
         accel_mag_attitude=profile.compute.accel_mag_attitude,
         gradient=profile.compute.gradient,
-        radio=link or RadioLink())
+        radio=link or PAPER_LINK)
 
 
 @dataclass
@@ -87,7 +87,7 @@ class Chain:
 
 
 def build_chain(seed: int = 0, profile: TimingProfile = PAPER, *, frame_rate_hz: float = 100.0,
-                link: RadioLink | None = None, distance_m: float = 100.0,
+                link: RadioSettings | None = None, distance_m: float = 100.0,
                 mount: Mount | None = None, airframe: Airframe | None = None,
                 calibration: Calibration | None = None, ideal: bool = False,
                 boot: bool = True) -> Chain:

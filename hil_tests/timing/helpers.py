@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from drivers.acquisition import mean_filter as mean_filter
 from drivers.soft_i2c import DelayLoopI2C, DelayUsI2C
 from emulator.chips.base import I2CRegisterPort, RegisterChip
 from emulator.clock import VirtualClock
@@ -53,17 +54,6 @@ class BlockChip(RegisterChip):
     def end_access(self) -> None:
         self.pops += 1
         self._fill()
-
-
-def mean_filter(samples):
-    """A mean filter as the firmware writes it: sum N raw int16 triples, divide by N."""
-    sx = sy = sz = 0
-    for x, y, z in samples:
-        sx += x
-        sy += y
-        sz += z
-    n = len(samples)
-    return sx / n, sy / n, sz / n
 
 
 def bus_mcu(bus: BusConfig, optimisation: str = "O2") -> MCU:
