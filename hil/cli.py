@@ -18,6 +18,7 @@ from emulator.errors import ConfigError
 COMMANDS = {
     "run": "run the paper's bench (or a scenario) and report beside the paper's figures",
     "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
+    "bench": "measure how fast the emulator runs here (chain, fusion, bus, telemetry)",
 }
 
 
