@@ -22,6 +22,7 @@ Routine names the firmware uses (``compute.run`` first argument):
 
 from __future__ import annotations
 
+import gc
 import sys
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
@@ -118,12 +119,18 @@ def _counted_run(ops: CountingOps, thunk: Callable[[], Any]
             deps.setdefault((id(dep.namespace), dep.path), dep)
 
     ops.reset()
+    # No collection while counting: the finalisers it would run (a suspended generator's close)
+    # are no calls of the routine, and whether one falls here depends on the process's history.
+    collecting = gc.isenabled()
+    gc.disable()
     previous = sys.getprofile()
     sys.setprofile(profile)
     try:
         thunk()
     finally:
         sys.setprofile(previous)
+        if collecting:
+            gc.enable()
     return ops.snapshot(), tuple(deps.values())
 
 
