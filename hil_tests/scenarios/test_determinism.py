@@ -67,3 +67,42 @@ def test_pytest_xdist_workers_give_the_reports_of_a_serial_run(tmp_path):
     for seed in TINY_SEEDS:
         serial = run_scenario(parse_scenario_text(tiny_scenario_toml(seed))).report_json()
         assert (tmp_path / f"report-{seed}.json").read_text() == serial, seed
+
+
+
+def _suspended():
+    yield 1
+
+
+def _leave_generators_to_the_collector():
+    """A routine that leaves suspended generators in reference cycles, then allocates enough
+    for the interpreter to start a collection, which closes them."""
+    for _ in range(50):
+        holder = {"generator": _suspended()}
+        holder["self"] = holder
+        next(holder["generator"])
+    blocks = []
+    for _ in range(5000):
+        blocks.append([])
+
+
+def test_a_routines_counted_calls_do_not_include_what_a_collection_runs():
+    """Counting a routine's operations (hil.costs) counts the calls the routine makes. A
+    collection during the count runs finalisers (a suspended generator's close) that are no
+    part of it, and they would change the modelled time of every frame after it."""
+    import gc
+
+    from hil.costs import count_routine
+
+    def counted(params):
+        return dict(count_routine(_leave_generators_to_the_collector, params,
+                                  lambda ops: _leave_generators_to_the_collector).items())
+
+    collecting = counted("collections on")
+    gc.disable()
+    try:
+        without = counted("collections off")
+    finally:
+        gc.enable()
+    assert collecting == without
+    assert collecting["call"] == 1 + 50  # the routine and the first resumption of each generator
