@@ -78,12 +78,29 @@ def _marker_options(request: pytest.FixtureRequest, name: str) -> dict[str, Any]
     return dict(marker.kwargs)
 
 
+def check_keywords(marker: str, options: dict[str, Any], *functions: Callable[..., Any],
+                   extra: tuple[str, ...] = ()) -> None:
+    """Refuse a marker option that none of ``functions`` takes, naming what is allowed."""
+    import inspect
+
+    allowed = set(extra)
+    for function in functions:
+        allowed |= {name for name, parameter in inspect.signature(function).parameters.items()
+                    if parameter.kind in (parameter.POSITIONAL_OR_KEYWORD,
+                                          parameter.KEYWORD_ONLY)}
+    for key in options:
+        if key not in allowed:
+            raise ConfigError(f"@pytest.mark.{marker}({key}=...)", options[key],
+                              f"an option of {', '.join(sorted(allowed))}")
+
+
 @pytest.fixture
 def rig(request: pytest.FixtureRequest) -> Any:
     """The paper's rig (:func:`emulator.rigs.paper_rig`) with ``@pytest.mark.hil_rig`` options."""
     from emulator.rigs import paper_rig
 
     options = _marker_options(request, "hil_rig")
+    check_keywords("hil_rig", options, paper_rig)
     seed = options.pop("seed", 0)
     return paper_rig(seed, **options)
 
@@ -121,7 +138,11 @@ def make_chain(seed: int = 0, profile: Any = "paper", calibrated: bool | dict[st
 @pytest.fixture
 def chain(request: pytest.FixtureRequest) -> Any:
     """A booted :class:`hil.chain.Chain` with ``@pytest.mark.hil_chain`` options."""
-    return make_chain(**_marker_options(request, "hil_chain"))
+    from hil.chain import build_chain
+
+    options = _marker_options(request, "hil_chain")
+    check_keywords("hil_chain", options, build_chain, extra=("calibrated",))
+    return make_chain(**options)
 
 
 @pytest.fixture

@@ -58,6 +58,13 @@ def test_a_bad_calibrated_option_names_itself(request):
         request.getfixturevalue("chain")
 
 
+@pytest.mark.hil_chain(sed=1)
+def test_a_misspelt_marker_option_is_refused_naming_the_allowed_ones(request):
+    with pytest.raises(ConfigError, match=r"hil_chain\(sed=...\)=1 is not allowed: an option "
+                                          r"of .*calibrated.*seed"):
+        request.getfixturevalue("chain")
+
+
 TOML = """seed = 3
 [calibration]
 accel = false
