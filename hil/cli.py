@@ -21,6 +21,7 @@ COMMANDS = {
     "serve": "run the chain in real time, its ground link on a pty or a serial port",
     "monitor": "decode a ground-link stream (pty, serial port, pyserial URL) and show it live",
     "wiring": "show how the paper rig is wired (boards, buses, devices, pins)",
+    "bench": "measure how fast the emulator runs here (chain, fusion, bus, telemetry)",
 }
 
 

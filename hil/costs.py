@@ -119,8 +119,8 @@ def _counted_run(ops: CountingOps, thunk: Callable[[], Any]
             deps.setdefault((id(dep.namespace), dep.path), dep)
 
     ops.reset()
-    # No garbage collection while counting: the collector closes stray generators, and their
-    # frames would count as calls of the routine.
+    # No collection while counting: the finalisers it would run (a suspended generator's close)
+    # are no calls of the routine, and whether one falls here depends on the process's history.
     collecting = gc.isenabled()
     gc.disable()
     previous = sys.getprofile()
