@@ -63,6 +63,9 @@ def _turntable(result: BenchResult) -> dict[str, Any]:
         period = 1.0 / _rate(phase)
         axes = phase.spec.axes
         tracking = {axis: stats.tracking_error(est[axis], tru[axis], period) for axis in AXES}
+        for axis in AXES:  # an axis the table holds still has an error but no lag
+            if axis not in axes:
+                del tracking[axis]["lag_ms"]
         out[phase.spec.name] = {"axes": list(axes), **tracking}
         if len(axes) == 1:  # the paper ran each axis alone: that run gives the axis's figure
             out.setdefault(axes[0], tracking[axes[0]])
