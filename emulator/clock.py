@@ -8,6 +8,13 @@ while it runs.
 In real-time mode the clock still counts virtual nanoseconds, but :meth:`advance` waits until the
 wall clock has caught up, so virtual time follows wall time; :meth:`lag_ns` tells how far the host
 has fallen behind.
+
+``horizon_ns`` is what makes passing time cheap: every time before it can be reached by setting
+``now_ns`` and nothing else (no event falls due before it, and the clock is not following the
+wall). It is never later than the earliest pending event (it may be earlier: a cancelled event
+keeps it where it was until the queue drops it) and it is below any time in real-time mode.
+Hot paths that spend time in several steps (a bus transaction's phases) step ``now_ns`` directly
+while the step ends before the horizon, and call :meth:`advance` otherwise.
 """
 
 from __future__ import annotations
@@ -19,6 +26,8 @@ from collections.abc import Callable
 from typing import Any
 
 from .errors import ConfigError
+
+NO_EVENT_NS = 1 << 63  # the horizon of a clock with nothing scheduled
 
 
 class Event:
@@ -45,6 +54,7 @@ class VirtualClock:
 
     def __init__(self, *, realtime: bool = False, realtime_factor: float = 1.0) -> None:
         self.now_ns = 0
+        self.horizon_ns = NO_EVENT_NS
         self._queue: list[tuple[int, int, Event]] = []
         self._order = itertools.count()
         self._realtime = False
@@ -61,6 +71,8 @@ class VirtualClock:
             raise ConfigError("time_ns", time_ns, f"an integer >= now_ns ({self.now_ns})")
         event = Event(time_ns, callback, args)
         heapq.heappush(self._queue, (time_ns, next(self._order), event))
+        if time_ns < self.horizon_ns:
+            self.horizon_ns = time_ns
         return event
 
     def schedule_after(self, delay_ns: int, callback: Callable[..., Any], *args: Any) -> Event:
@@ -77,7 +89,12 @@ class VirtualClock:
         queue = self._queue
         while queue and queue[0][2].cancelled:
             heapq.heappop(queue)
+        self._update_horizon()
         return queue[0][0] if queue else None
+
+    def _update_horizon(self) -> None:
+        queue = self._queue
+        self.horizon_ns = -1 if self._realtime else queue[0][0] if queue else NO_EVENT_NS
 
     @property
     def pending(self) -> int:
@@ -90,6 +107,9 @@ class VirtualClock:
         if type(ns) is not int or ns < 0:
             raise ConfigError("ns", ns, "an integer number of nanoseconds >= 0")
         target = self.now_ns + ns
+        if target < self.horizon_ns:  # nothing falls due, no wall clock to follow
+            self.now_ns = target
+            return
         queue = self._queue
         if queue and queue[0][0] <= target:
             self._fire_until(target)
@@ -121,6 +141,7 @@ class VirtualClock:
                 self._follow_wall(time_ns)
             self.now_ns = time_ns
             event.callback(*event.args)
+        self._update_horizon()
 
     # -- real time ------------------------------------------------------------------------------
     def set_realtime(self, enabled: bool, factor: float = 1.0) -> None:
@@ -131,6 +152,7 @@ class VirtualClock:
         self._factor = float(factor)
         self._wall_origin_ns = _time.monotonic_ns()
         self._virtual_origin_ns = self.now_ns
+        self._update_horizon()
 
     @property
     def realtime(self) -> bool:
@@ -205,6 +227,9 @@ class LocalClock:
     Events go to the shared queue. The firmware of such a board runs in event callbacks
     (interrupt handlers), as a receiver's does.
     """
+
+    # ``now_ns`` is computed here, so it cannot be stepped directly: callers always advance.
+    horizon_ns = -1
 
     def __init__(self, shared: VirtualClock) -> None:
         self.shared = shared

@@ -194,6 +194,7 @@ class I2CBus:
                  name: str = "i2c") -> None:
         self.clock = clock
         self.name = name
+        self._write_read_spans: dict[tuple[int, int], tuple[int, int, int]] = {}
         self.timing = timing or I2CTiming.hardware(100_000)
         self.devices: dict[int, I2CTarget] = {}
         self.log: list[I2CTransaction] | None = None
@@ -216,6 +217,16 @@ class I2CBus:
 
     def detach(self, address: int) -> None:
         self.devices.pop(address, None)
+
+    @property
+    def timing(self) -> I2CTiming:
+        """The master's phase durations."""
+        return self._timing
+
+    @timing.setter
+    def timing(self, timing: I2CTiming) -> None:
+        self._timing = timing
+        self._write_read_spans = {}
 
     def set_timing(self, timing: I2CTiming) -> None:
         self.timing = timing
@@ -408,41 +419,68 @@ class I2CBus:
         """START, address+W, ``data``, repeated START, address+R, ``length`` bytes, STOP.
 
         The firmware's register read, so it has a fast path with the same semantics and timing
-        as :meth:`transfer` (which handles logging and every unusual case).
+        as :meth:`transfer` (which handles logging and every unusual case): the device sees
+        the same calls at the same virtual times. The three spans between them (START,
+        address and ``data``; Sr and address; the data read and STOP) come precomputed per
+        shape from the timing, and each is spent by stepping ``now_ns`` while it ends before
+        the clock's horizon (nothing falls due: what :meth:`VirtualClock.advance` would do).
         """
         device = self.devices.get(address)
         if device is None or self.log is not None or self.faults is not None or not data \
                 or length <= 0:
             return self.transfer(((address, data), (address, length)))[0]
-        t = self.timing
-        clock = self.clock
         if not device.i2c_start(False):
             return self.transfer(((address, data), (address, length)))[0]
         n = len(data)
-        ns, carry = divmod(self._carry_ps + t.start_ps + (n + 1) * t.write_byte_ps, 1000)
-        clock.advance(ns)
+        spans = self._write_read_spans.get((n, length))
+        if spans is None:
+            spans = self._write_read_spans[n, length] = self._spans_of(n, length)
+        write_ps, restart_ps, read_ps = spans
+        clock = self.clock
+        ps = self._carry_ps + write_ps
+        t = clock.now_ns + ps // 1000
+        if t < clock.horizon_ns:
+            clock.now_ns = t
+        else:
+            clock.advance_to(t)
         acked = device.i2c_write(data)
         if acked < n:
-            ns, self._carry_ps = divmod(carry - (n - acked - 1) * t.write_byte_ps + t.stop_ps,
-                                        1000)
+            t = self.timing
+            ns, self._carry_ps = divmod(ps % 1000 - (n - acked - 1) * t.write_byte_ps
+                                        + t.stop_ps, 1000)
             device.i2c_stop()
             clock.advance(ns)
             self.transactions += 1
             raise NackError(address, f"data byte {acked}")
-        ns, carry = divmod(carry + t.restart_ps + t.write_byte_ps, 1000)
-        clock.advance(ns)
+        ps = ps % 1000 + restart_ps
+        t = clock.now_ns + ps // 1000
+        if t < clock.horizon_ns:
+            clock.now_ns = t
+        else:
+            clock.advance_to(t)
         if not device.i2c_start(True):
             device.i2c_stop()
-            ns, self._carry_ps = divmod(carry + t.stop_ps, 1000)
+            ns, self._carry_ps = divmod(ps % 1000 + self.timing.stop_ps, 1000)
             clock.advance(ns)
             self.transactions += 1
             raise NackError(address, "address")
         result = bytes(device.i2c_read(length))
         device.i2c_stop()
-        ns, self._carry_ps = divmod(carry + length * t.read_byte_ps + t.stop_ps, 1000)
-        clock.advance(ns)
+        ps = ps % 1000 + read_ps
+        self._carry_ps = ps % 1000
+        t = clock.now_ns + ps // 1000
+        if t < clock.horizon_ns:
+            clock.now_ns = t
+        else:
+            clock.advance_to(t)
         self.transactions += 1
         return result
+
+    def _spans_of(self, written: int, length: int) -> tuple[int, int, int]:
+        """The three spans of a ``written``-byte write then ``length``-byte read, in ps."""
+        t = self.timing
+        return (t.start_ps + (written + 1) * t.write_byte_ps, t.restart_ps + t.write_byte_ps,
+                length * t.read_byte_ps + t.stop_ps)
 
     def quick(self, address: int, read: bool = False) -> bool:
         """Zero-length transfer (SMBus quick command, used to probe): True if ACKed."""
