@@ -567,6 +567,12 @@ class ADXL345(SensorChip):
             data = self._data
             self._data_read_done()
             return data, FIFO_CTL
+        if length == 1 and DATAX0 <= addr <= DATAZ1:  # one data register: the loop below
+            value = self._data[addr - DATAX0]
+            self._data_touched = True
+            if addr == DATAZ1 and increment:
+                self._data_read_done()
+            return bytes((value,)), self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
         status_read = False

@@ -157,6 +157,8 @@ class RegisterChip:
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         """Read ``length`` bytes from ``addr`` on; return them and the pointer afterwards."""
         self.sync()
+        if length == 1:  # one register (a per-register read): the loop below, unrolled
+            return bytes((self.regs.read(addr),)), self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
         nxt = self.next_address
@@ -261,10 +263,9 @@ class I2CRegisterPort:
         if self._expect_pointer:
             self._expect_pointer = False
             self.pointer, self.increment = chip.i2c_subaddress(data[0])
-            data = data[1:]
-            if not data:
+            if len(data) == 1:  # the pointer alone (a register read follows)
                 return 1
-            acked, self.pointer = chip.write_block(self.pointer, data, self.increment)
+            acked, self.pointer = chip.write_block(self.pointer, data[1:], self.increment)
             return 1 + acked
         acked, self.pointer = chip.write_block(self.pointer, data, self.increment)
         return acked

@@ -228,6 +228,11 @@ class HMC5883L(SensorChip):
             self._mr_lock = False
             self._rdy = False
             return bytes(self.regs.values[3:9]), ds.SR
+        if length == 1 and addr <= ds.IRC:  # one valid register: the loop below
+            self._in_block = True
+            value = self.regs.read(addr)
+            self._in_block = self._released_in_block = False
+            return bytes((value,)), self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
         invalid = []

@@ -546,7 +546,8 @@ class L3G4200D(SensorChip):
         lock = self._lock
         if addr != OUT_X_L or not increment or length % 6 or lock[0] >= 0 or lock[1] >= 0 \
                 or lock[2] >= 0:
-            return super().read_block(addr, length, increment)
+            # named, not super(): this is the per-register read's path
+            return SensorChip.read_block(self, addr, length, increment)
         fifo = self._fifo
         rolling = self._rollover and fifo.active
         if length != 6 and not rolling:
@@ -792,7 +793,10 @@ class L3G4200D(SensorChip):
 
     def _arm(self) -> None:
         """With edge listeners, schedule a clock event at the next sample (or the end of boot)."""
-        if not any(p.has_listeners for p in self._pins.values()):
+        for pin in self._pins.values():
+            if pin.has_listeners:
+                break
+        else:
             return
         due: int | None = None
         if self._producing:
