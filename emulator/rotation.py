@@ -43,9 +43,27 @@ def rotation_vector(v: Vector) -> Quaternion:
 
 
 def from_euler(pitch_rad: float, roll_rad: float, yaw_rad: float) -> Quaternion:
-    """Quaternion of ``C_b^n = Rz(yaw) Rx(pitch) Ry(roll)``."""
-    q = quat_multiply(axis_angle((0.0, 0.0, 1.0), yaw_rad), axis_angle((1.0, 0.0, 0.0), pitch_rad))
-    return quat_multiply(q, axis_angle((0.0, 1.0, 0.0), roll_rad))
+    """Quaternion of ``C_b^n = Rz(yaw) Rx(pitch) Ry(roll)``.
+
+    The product of the three axis rotations, ``quat_multiply(quat_multiply(axis_angle(z, yaw),
+    axis_angle(x, pitch)), axis_angle(y, roll))``, written out with the very same floating-point
+    operations (the zero components included) but without the calls: the world evaluates it
+    for every sensor sample.
+    """
+    s = math.sin(yaw_rad / 2)
+    aw, ax, ay, az = math.cos(yaw_rad / 2), 0.0 * s, 0.0 * s, 1.0 * s
+    s = math.sin(pitch_rad / 2)
+    bw, bx, by, bz = math.cos(pitch_rad / 2), 1.0 * s, 0.0 * s, 0.0 * s
+    aw, ax, ay, az = (aw * bw - ax * bx - ay * by - az * bz,
+                      aw * bx + ax * bw + ay * bz - az * by,
+                      aw * by - ax * bz + ay * bw + az * bx,
+                      aw * bz + ax * by - ay * bx + az * bw)
+    s = math.sin(roll_rad / 2)
+    bw, bx, by, bz = math.cos(roll_rad / 2), 0.0 * s, 1.0 * s, 0.0 * s
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
 
 
 def to_matrix(q: Quaternion) -> Matrix:

@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from functools import cached_property
+from typing import NamedTuple, Protocol
 
 from . import rotation as rot
 from .clock import VirtualClock
@@ -46,7 +47,7 @@ class Earth:
         if not -180 <= self.declination_deg <= 180:
             raise ConfigError("declination_deg", self.declination_deg, "a number from -180 to 180")
 
-    @property
+    @cached_property
     def field_enu(self) -> Vector:
         """The field in East-North-Up gauss: horizontal toward magnetic north, dipping down."""
         inc = math.radians(self.inclination_deg)
@@ -56,9 +57,12 @@ class Earth:
                 -self.field_gauss * math.sin(inc))
 
 
-@dataclass(frozen=True)
-class MotionState:
-    """Attitude (body to ENU), body angular rate (rad/s) and linear acceleration (ENU, m/s^2)."""
+class MotionState(NamedTuple):
+    """Attitude (body to ENU), body angular rate (rad/s) and linear acceleration (ENU, m/s^2).
+
+    A named tuple: immutable like a frozen dataclass, and made for every sensor sample at a
+    fraction of the cost.
+    """
 
     attitude: rot.Quaternion
     body_rate: Vector = (0.0, 0.0, 0.0)
@@ -207,7 +211,8 @@ class World:
         t = t_ns / 1e9
         if t == self._cache_t:
             return self._cache
-        s = self.state(t)
+        # the motion in force now directly (state() would return it first)
+        s = self.motion.state(t - self._offset) if t >= self.motion_start_s else self.state(t)
         c = rot.to_matrix(s.attitude)
         g = self.earth.gravity_mps2
         a = s.linear_accel
