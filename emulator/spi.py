@@ -158,12 +158,40 @@ class SPIBus:
         return miso
 
     def transfer(self, cs: int, data: bytes) -> bytes:
-        """One whole frame: select, exchange ``data``, deselect."""
-        self.select(cs)
+        """One whole frame: select, exchange ``data``, deselect.
+
+        The firmware's every command, so it has a fast path: :meth:`select`, :meth:`exchange`
+        and :meth:`deselect` in one body, for a wired chip select with nothing else selected,
+        no set-up time, no log and the device's own mode and bit order (the device sees the
+        same calls with the same bytes at the same times); the exchange's time is spent by
+        stepping ``now_ns`` while it ends before the clock's horizon, as ``advance`` would.
+        """
+        slot = self._slots.get(cs)
+        if slot is None or self._selected is not None or self.cs_setup_ns \
+                or self.log is not None or slot.mode != self.mode \
+                or slot.lsb_first != self.lsb_first:
+            self.select(cs)
+            try:
+                return self.exchange(data)
+            finally:
+                self.deselect()
+        self._selected = cs
+        slot.device.spi_select()
         try:
-            return self.exchange(data)
+            mosi = bytes(data)
+            miso = bytes(slot.device.spi_exchange(mosi))
+            ps = self._carry_ps + len(mosi) * self._byte_ps
+            self._carry_ps = ps % 1000
+            clock = self.clock
+            t = clock.now_ns + ps // 1000
+            if t < clock.horizon_ns:
+                clock.now_ns = t
+            else:
+                clock.advance_to(t)
+            return miso
         finally:
-            self.deselect()
+            self._selected = None
+            slot.device.spi_deselect()
 
     def exchange_unselected(self, data: bytes) -> bytes:
         """Clock ``data`` out without touching chip select (spidev's ``no_cs``).
