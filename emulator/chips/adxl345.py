@@ -103,6 +103,7 @@ from .base import ChannelSpec, I2CRegisterPort, InputSource, NoiseStream, Sensor
 
 Counts = tuple[int, int, int]
 
+NEVER = 1 << 62  # a time after any run
 TURN_ON_NS = 1_100_000  # first sample tau + 1.1 ms after measuring starts (section 4.2)
 TICK_NS = FASTEST_PERIOD_NS  # undecimated evaluation of activity / free fall / tap: 3200 Hz
 SELF_TEST_SETTLE_SAMPLES = 4  # output settles about 4 tau after SELF_TEST toggles (section 4.2)
@@ -336,12 +337,18 @@ class ADXL345(SensorChip):
         self.regs.values[DATAX0:DATAZ1 + 1] = data
 
     # -- time -----------------------------------------------------------------------------------
-    def _advance(self, t0_ns: int, t1_ns: int) -> None:
+    def _next_due_ns(self) -> int:
+        """The next output sample or undecimated tick (NEVER while not sampling)."""
         nxt = self._next_sample_ns
         if nxt is None:
-            return
+            return NEVER
         tick = self._next_tick_ns
-        if (tick if tick is not None and tick < nxt else nxt) > t1_ns:
+        return tick if tick is not None and tick < nxt else nxt
+
+    def _advance(self, t0_ns: int, t1_ns: int) -> None:
+        due = self._next_due_ns()
+        if due > t1_ns:
+            self._quiet_until_ns = due
             return
         while True:
             nxt = self._next_sample_ns
@@ -364,6 +371,7 @@ class ADXL345(SensorChip):
                 self._output_sample(t)
             self._refresh_status()
         self._schedule_wake()
+        self._quiet_until_ns = self._next_due_ns()
 
     def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
         """No output sample and no undecimated tick in (t0, t1]; the grid moves on."""
@@ -465,6 +473,7 @@ class ADXL345(SensorChip):
 
     def _update_ticking(self, now: int) -> None:
         """Start or stop the undecimated evaluation, aligned to the output sample grid."""
+        self._quiet_until_ns = 0  # a tick may now come earlier than the next sample
         nxt = self._next_sample_ns
         if nxt is None or self._asleep() or not self._detector.wants_ticks:
             self._next_tick_ns = None
@@ -474,6 +483,7 @@ class ADXL345(SensorChip):
             self._next_tick_ns = nxt - (nxt - start - 1) // TICK_NS * TICK_NS
 
     def _start_sampling(self, now: int, turn_on: bool) -> None:
+        self._quiet_until_ns = 0
         self._period_ns = self._sample_period_ns()
         self._next_sample_ns = now + self._period_ns + (TURN_ON_NS if turn_on else 0)
         self._next_tick_ns = None

@@ -2,7 +2,9 @@
 
 A chip brings itself up to the current virtual time on each access (:meth:`RegisterChip.sync`
 calls :meth:`RegisterChip._advance` with the time span since the last access), so no event per
-sample is needed. The protocol front ends are separate from the register file:
+sample is needed. Most accesses come between two samples: a chip that knows when its state next
+changes says so in ``_quiet_until_ns``, and sync does not call ``_advance`` for a span that ends
+before then (it would change nothing). The protocol front ends are separate from the register file:
 :class:`I2CRegisterPort` implements the IIC sub-address pointer, :class:`SPIRegisterPort` the
 "R/W bit 7, multi-byte bit 6" command byte shared by the ADXL345 and the L3G4200D. Chip-specific
 pointer rules are methods of the chip (:meth:`i2c_subaddress`, :meth:`next_address`,
@@ -116,6 +118,10 @@ class RegisterChip:
         self.regs = RegisterFile(self.register_map, self, self.misuse, self.name,
                                  lambda: clock.now_ns)
         self._synced_ns = clock.now_ns
+        # _advance over a span that ends before this time changes nothing. A chip sets it at
+        # the end of its _advance (then its _advance must not depend on where a span starts),
+        # and back to 0 wherever its schedule may move earlier; 0 means: always call _advance.
+        self._quiet_until_ns = 0
         self.responding = True
         self.time_filter: Callable[[int, int], None] | None = None
 
@@ -127,7 +133,8 @@ class RegisterChip:
             then = self._synced_ns
             self._synced_ns = now
             if self.time_filter is None:
-                self._advance(then, now)
+                if now >= self._quiet_until_ns:
+                    self._advance(then, now)
             else:
                 self.time_filter(then, now)
 

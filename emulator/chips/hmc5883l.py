@@ -219,8 +219,8 @@ class HMC5883L(SensorChip):
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         if self.clock.now_ns != self._synced_ns:
-            self.sync()
-        if self._drdy is not None:
+            self.sync()  # which arms the DRDY event as well
+        elif self._drdy is not None:
             self._arm_pin()
         if addr == ds.DATA_FIRST and length == 6:
             # the six data bytes at once: a complete read (§2.5)
@@ -328,6 +328,7 @@ class HMC5883L(SensorChip):
 
     # -- the measurement schedule ---------------------------------------------------------------
     def _start_continuous(self, t_ns: int) -> None:
+        self._quiet_until_ns = 0  # the next window may now come earlier
         start = max(t_ns, self._analog_ready_ns)
         rate_code = (self.regs.values[ds.CRA] >> 2) & 7
         self._continuous = True
@@ -342,6 +343,7 @@ class HMC5883L(SensorChip):
         self._next_window_ns = self._anchor_ns
 
     def _start_single(self, t_ns: int) -> None:
+        self._quiet_until_ns = 0
         self._continuous = False
         start = max(t_ns, self._analog_ready_ns)
         self._next_window_ns = start + ds.MEASUREMENT_NS - ds.UPDATE_WINDOW_NS
@@ -352,6 +354,7 @@ class HMC5883L(SensorChip):
 
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
         if t1_ns < self._next_window_ns and t1_ns < self._commit_ns:
+            self._quiet_until_ns = min(self._next_window_ns, self._commit_ns)
             return
         while True:
             window, commit = self._next_window_ns, self._commit_ns
@@ -366,6 +369,7 @@ class HMC5883L(SensorChip):
                     self._skip_unobservable(t1_ns)
                 self._begin_window(self._next_window_ns)
         self._arm_pin()
+        self._quiet_until_ns = min(self._next_window_ns, self._commit_ns)
 
     def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
         """No measurement completes in (t0, t1]: windows due are skipped, a result being

@@ -89,6 +89,7 @@ from .l3g4200d_regs import (
     WHO_AM_I,
 )
 
+NEVER = 1 << 62  # a time after any run
 RAD_TO_DEG = 180.0 / math.pi
 DEG_TO_RAD = math.pi / 180.0
 SETTLE_TIME_CONSTANTS = 16.0  # e^-16 ~ 1e-7: below 0.01 LSB of any full-scale step
@@ -219,6 +220,8 @@ class L3G4200D(SensorChip):
         self._gain_temp = math.nan
         # pins
         self._pins: dict[str, Pin] = {}
+        self._int1_pin: Pin | None = None  # the same pins, named
+        self._drdy_pin: Pin | None = None
         self._pin_active = {"INT1": False, "DRDY": False}
         self._int1_hold = False
         self._event: Event | None = None
@@ -270,6 +273,7 @@ class L3G4200D(SensorChip):
     # -- configuration from the registers ---------------------------------------------------------
     def _configure(self) -> None:
         """Recompute everything derived from the control registers (after any write)."""
+        self._quiet_until_ns = 0  # the sample timing may change
         r = self.regs.values
         c1, c2, c4, c5 = r[CTRL_REG1], r[CTRL_REG2], r[CTRL_REG4], r[CTRL_REG5]
         dr, bw = c1 >> 6, (c1 >> 4) & 3
@@ -375,6 +379,7 @@ class L3G4200D(SensorChip):
 
     def _start_sampling(self, now: int, continuing: bool) -> None:
         """Sample timing restarts at ``now``; after power-down or sleep, filters start at rest."""
+        self._quiet_until_ns = 0
         period = self._period_ns
         self._origin_ns = now
         self._k = 0
@@ -528,7 +533,7 @@ class L3G4200D(SensorChip):
     # -- bus access --------------------------------------------------------------------------------
     def i2c_subaddress(self, byte: int) -> tuple[int, bool]:
         """SUB bits 6:0 address the register; bit 7 enables auto-increment (section 2.1)."""
-        return byte & 0x7F, bool(byte & 0x80)
+        return byte & 0x7F, byte & 0x80 != 0
 
     def next_address(self, addr: int, increment: bool) -> int:
         """+1 with a 7-bit wrap; 0x2D rolls back to 0x28 in FIFO modes (section 2.1, 6.2)."""
@@ -572,7 +577,18 @@ class L3G4200D(SensorChip):
         return b"".join(chunks), OUT_X_L if rolling else FIFO_CTRL_REG
 
     # -- time -------------------------------------------------------------------------------------
+    def _next_due_ns(self) -> int:
+        """The end of boot or the next sample, whichever comes first (NEVER: neither)."""
+        due = self._origin_ns + (self._k + 1) * self._period_ns if self._producing else NEVER
+        boot = self._boot_end_ns
+        return boot if boot is not None and boot < due else due
+
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
+        self._produce(t1_ns)
+        self._quiet_until_ns = self._next_due_ns()
+
+    def _produce(self, t1_ns: int) -> None:
+        """Finish the boot and make the samples due by ``t1_ns``."""
         if self._boot_end_ns is not None and t1_ns >= self._boot_end_ns:
             self._finish_boot()
         if not self._producing:
@@ -759,6 +775,7 @@ class L3G4200D(SensorChip):
             raise ConfigError("pin", pin, "an emulator.gpio.Pin")
         key = PIN_NAMES[name]
         self._pins[key] = pin
+        self._int1_pin, self._drdy_pin = self._pins.get("INT1"), self._pins.get("DRDY")
         pin.set_refresh(self.sync)
         pin.add_listen_hook(self._on_listen)
         self._pins_changed()
@@ -773,20 +790,20 @@ class L3G4200D(SensorChip):
         if not self._pins:
             return
         c3 = self.regs.values[CTRL_REG3]
-        active_low = bool(c3 & H_LACTIVE)
-        int1_active = bool((c3 & I1_INT1 and (self._int1.ia or self._int1_hold))
-                           or (c3 & I1_BOOT and self._boot_end_ns is not None))
-        drdy_active = bool(c3 & I2_DRDY and self._zyxda)
+        active_low = c3 & H_LACTIVE != 0
+        int1_active = ((c3 & I1_INT1 != 0 and (self._int1.ia or self._int1_hold))
+                       or (c3 & I1_BOOT != 0 and self._boot_end_ns is not None))
+        drdy_active = c3 & I2_DRDY != 0 and self._zyxda
         if c3 & (I2_WTM | I2_ORUN | I2_EMPTY):
             wtm, ovrn, empty = self._fifo.flags()
             drdy_active = drdy_active or bool((c3 & I2_WTM and wtm) or (c3 & I2_ORUN and ovrn)
                                               or (c3 & I2_EMPTY and empty))
         self._pin_active["INT1"] = int1_active
         self._pin_active["DRDY"] = drdy_active
-        pin = self._pins.get("INT1")
+        pin = self._int1_pin
         if pin is not None:
             pin.drive(int1_active ^ active_low)
-        pin = self._pins.get("DRDY")
+        pin = self._drdy_pin
         if pin is not None:
             pin.drive(drdy_active ^ (active_low and self._int2_follows))
         self._arm()
