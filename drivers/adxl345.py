@@ -360,7 +360,7 @@ class ADXL345Driver:
         """
         if per_register:
             read = self._regs.read
-            return self._decode(b"".join(read(REG_DATAX0 + i, 1) for i in range(6)))
+            return self._decode(b"".join([read(REG_DATAX0 + i, 1) for i in range(6)]))
         return self._decode(self._regs.read(REG_DATAX0, 6))
 
     def read_g(self) -> Vector:

@@ -290,7 +290,7 @@ class HMC5883LDriver:
         reads them in six single-byte transactions, as the GY-80 demo firmware does.
         """
         if per_register:
-            d = b"".join(self.read_registers(REG_DATA + i, 1) for i in range(6))
+            d = b"".join([self.read_registers(REG_DATA + i, 1) for i in range(6)])
         else:
             d = self.read_registers(REG_DATA, 6)
         x = (d[0] << 8 | d[1]) - ((d[0] & 0x80) << 9)

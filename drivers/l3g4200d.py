@@ -308,7 +308,7 @@ class L3G4200DDriver:
         """
         if per_register:
             read = self._regs.read
-            return self._decode(b"".join(read(OUT_X_L + i, 1) for i in range(6)))
+            return self._decode(b"".join([read(OUT_X_L + i, 1) for i in range(6)]))
         return self._decode(self._regs.read(OUT_X_L, 6))
 
     def read_dps(self, corrected: bool = True) -> Triple:
