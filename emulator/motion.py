@@ -72,6 +72,14 @@ class EulerMotion:
         a = self.accel(t_s) if self.accel is not None else (0.0, 0.0, 0.0)
         return MotionState(q, w, a)
 
+    def body_rate_at(self, t_s: float) -> Vector:
+        """``state(t_s).body_rate`` without the attitude (the angle functions are functions of
+        time only, so calling them again gives the same angles)."""
+        p, pd = self.pitch(t_s)
+        r, rd = self.roll(t_s)
+        _, yd = self.yaw(t_s)
+        return body_rate_from_euler(p, r, pd, rd, yd)
+
 
 def static(pitch: float = 0.0, roll: float = 0.0, yaw: float = 0.0) -> EulerMotion:
     """Still at (pitch, roll, yaw) degrees."""

@@ -70,7 +70,11 @@ class MotionState(NamedTuple):
 
 
 class Motion(Protocol):
-    """A motion profile: the consistent state of the airframe at any time."""
+    """A motion profile: the consistent state of the airframe at any time.
+
+    A motion may also have ``body_rate_at(t_s)``: ``state(t_s).body_rate`` computed alone (the
+    world then spares the gyroscope's samples the attitude).
+    """
 
     def state(self, t_s: float) -> MotionState: ...
 
@@ -156,8 +160,13 @@ class World:
     temperature_c: float = 25.0
 
     def __post_init__(self) -> None:
+        # what was evaluated at the time _cache_t (seconds): the state, C_b^n, and each input
         self._cache_t: float | None = None
-        self._cache: tuple = ()
+        self._cache_state: MotionState | None = None
+        self._cache_c: rot.Matrix | None = None
+        self._cache_rate: Vector | None = None
+        self._cache_force: Vector | None = None
+        self._cache_field: Vector | None = None
         self._history: list[tuple[float, Motion, float]] = []
         self.motion_start_s = -math.inf
         self._offset = 0.0
@@ -198,45 +207,80 @@ class World:
     # -- reading the world ----------------------------------------------------------------------
     def state(self, t_s: float) -> MotionState:
         """The airframe's state at ``t_s``, from the motion that was in force then."""
-        if t_s >= self.motion_start_s or not self._history:
-            return self.motion.state(t_s - self._offset)
-        for start, motion, offset in reversed(self._history):
-            if t_s >= start:
-                return motion.state(t_s - offset)
-        start, motion, offset = self._history[0]
+        motion, offset = self._motion_at(t_s)
         return motion.state(t_s - offset)
 
-    def _body(self, t_ns: int) -> tuple:
-        """(specific force, body rate, field) in body axes at ``t_ns``, cached per time."""
+    def _motion_at(self, t_s: float) -> tuple[Motion, float]:
+        """The motion in force at ``t_s`` and the time it is evaluated from."""
+        if t_s >= self.motion_start_s or not self._history:
+            return self.motion, self._offset
+        for start, motion, offset in reversed(self._history):
+            if t_s >= start:
+                return motion, offset
+        _, motion, offset = self._history[0]
+        return motion, offset
+
+    # Each sensor asks for one input at its own sample times, so each input is evaluated only
+    # when asked, from the state (and C_b^n) at that time, all cached for that time. The
+    # angular rate takes the motion's ``body_rate_at`` where it has one (the state's rate without
+    # the attitude).
+    def _at(self, t_ns: int) -> float:
+        """``t_ns`` in seconds, with the cache moved to that time."""
         t = t_ns / 1e9
-        if t == self._cache_t:
-            return self._cache
-        # the motion in force now directly (state() would return it first)
-        s = self.motion.state(t - self._offset) if t >= self.motion_start_s else self.state(t)
-        c = rot.to_matrix(s.attitude)
-        g = self.earth.gravity_mps2
-        a = s.linear_accel
-        force = rot.transpose_apply(c, (a[0], a[1], a[2] + g))
-        b = rot.transpose_apply(c, self.earth.field_enu)
-        iron = self.airframe
-        b = rot.apply(iron.soft_iron, b)
-        h = iron.hard_iron_gauss
-        b = (b[0] + h[0], b[1] + h[1], b[2] + h[2])
-        self._cache_t = t
-        self._cache = (force, s.body_rate, b)
-        return self._cache
+        if t != self._cache_t:
+            self._cache_t = t
+            self._cache_state = self._cache_c = None
+            self._cache_rate = self._cache_force = self._cache_field = None
+        return t
+
+    def _state_and_matrix(self, t: float) -> tuple[MotionState, rot.Matrix]:
+        s = self._cache_state
+        if s is None:
+            s = self._cache_state = self.state(t)
+        c = self._cache_c
+        if c is None:
+            c = self._cache_c = rot.to_matrix(s.attitude)
+        return s, c
 
     def specific_force(self, t_ns: int) -> Vector:
         """Specific force in body axes, m/s^2 (flat and still: (0, 0, +g))."""
-        return self._body(t_ns)[0]
+        t = self._at(t_ns)
+        force = self._cache_force
+        if force is None:
+            s, c = self._state_and_matrix(t)
+            g = self.earth.gravity_mps2
+            a = s.linear_accel
+            force = self._cache_force = rot.transpose_apply(c, (a[0], a[1], a[2] + g))
+        return force
 
     def angular_rate(self, t_ns: int) -> Vector:
         """Body angular rate, rad/s."""
-        return self._body(t_ns)[1]
+        t = self._at(t_ns)
+        rate = self._cache_rate
+        if rate is None:
+            s = self._cache_state
+            if s is None:
+                motion, offset = self._motion_at(t)
+                only_rate = getattr(motion, "body_rate_at", None)
+                if only_rate is not None:
+                    rate = self._cache_rate = only_rate(t - offset)
+                    return rate
+                s = self._cache_state = motion.state(t - offset)
+            rate = self._cache_rate = s.body_rate
+        return rate
 
     def magnetic_field(self, t_ns: int) -> Vector:
         """Magnetic field in body axes, gauss (Earth field through the airframe's iron)."""
-        return self._body(t_ns)[2]
+        t = self._at(t_ns)
+        b = self._cache_field
+        if b is None:
+            _, c = self._state_and_matrix(t)
+            b = rot.transpose_apply(c, self.earth.field_enu)
+            iron = self.airframe
+            b = rot.apply(iron.soft_iron, b)
+            h = iron.hard_iron_gauss
+            b = self._cache_field = (b[0] + h[0], b[1] + h[1], b[2] + h[2])
+        return b
 
     def euler_deg(self, t_ns: int) -> tuple[float, float, float]:
         """True (pitch, roll, yaw) in degrees at ``t_ns``."""
@@ -245,9 +289,8 @@ class World:
     def source(self, quantity: str, mount: Mount | None = None) -> Callable[[int], Vector]:
         """A chip's input: ``quantity`` at time t_ns in the chip's axes for ``mount``."""
         check_choice("quantity", quantity, QUANTITIES)
-        index = QUANTITIES.index(quantity)
-        body = self._body
+        body: Callable[[int], Vector] = getattr(self, quantity)
         if mount is None or mount == Mount():
-            return lambda t_ns: body(t_ns)[index]
+            return body
         m = mount.chip_from_body
-        return lambda t_ns: rot.apply(m, body(t_ns)[index])
+        return lambda t_ns: rot.apply(m, body(t_ns))
