@@ -29,6 +29,9 @@ class Pin:
         self.direction = direction
         self._level = 1 if level else 0
         self._callbacks: list[tuple[str, EdgeCallback]] = []
+        # True when someone waits for edges (a lazy chip must then schedule its changes); kept
+        # with the callbacks, so chips test it on every access without a call
+        self.has_listeners = False
         self._refresh: Callable[[], None] | None = None
         self._listen_hooks: list[Callable[[], None]] = []
         self.misuse = misuse or MisuseLog()
@@ -75,6 +78,7 @@ class Pin:
         """Call ``callback(pin, level)`` on every ``edge`` ('rising', 'falling', 'both')."""
         check_choice("edge", edge, EDGES)
         self._callbacks.append((edge, callback))
+        self.has_listeners = True
         for hook in tuple(self._listen_hooks):
             hook()
         return callback
@@ -86,11 +90,7 @@ class Pin:
 
     def remove_callback(self, callback: EdgeCallback) -> None:
         self._callbacks = [(e, c) for e, c in self._callbacks if c is not callback]
-
-    @property
-    def has_listeners(self) -> bool:
-        """True when someone waits for edges (a lazy chip must then schedule its changes)."""
-        return bool(self._callbacks)
+        self.has_listeners = bool(self._callbacks)
 
     def __repr__(self) -> str:
         return f"<Pin {self.name} {self.direction} level={self._level}>"

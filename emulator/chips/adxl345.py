@@ -549,10 +549,11 @@ class ADXL345(SensorChip):
 
     def _schedule_wake(self) -> None:
         """With edge listeners on a pin, wake on the clock at the next sample instant."""
-        pins = self._pins
-        if self._wake is None and pins["INT1"] is None and pins["INT2"] is None:
+        int1, int2 = self._pins["INT1"], self._pins["INT2"]
+        if self._wake is None and int1 is None and int2 is None:
             return
-        listening = any(p is not None and p.has_listeners for p in pins.values())
+        listening = (int1 is not None and int1.has_listeners) \
+            or (int2 is not None and int2.has_listeners)
         nxt = self._next_sample_ns
         tick = self._next_tick_ns
         if tick is not None and (nxt is None or tick < nxt):
