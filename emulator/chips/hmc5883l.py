@@ -219,8 +219,8 @@ class HMC5883L(SensorChip):
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         if self.clock.now_ns != self._synced_ns:
-            self.sync()
-        if self._drdy is not None:
+            self.sync()  # which arms the DRDY event as well
+        elif self._drdy is not None:
             self._arm_pin()
         if addr == ds.DATA_FIRST and length == 6:
             # the six data bytes at once: a complete read (§2.5)
@@ -228,6 +228,11 @@ class HMC5883L(SensorChip):
             self._mr_lock = False
             self._rdy = False
             return bytes(self.regs.values[3:9]), ds.SR
+        if length == 1 and addr <= ds.IRC:  # one valid register: the loop below
+            self._in_block = True
+            value = self.regs.read(addr)
+            self._in_block = self._released_in_block = False
+            return bytes((value,)), self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
         invalid = []
@@ -323,6 +328,7 @@ class HMC5883L(SensorChip):
 
     # -- the measurement schedule ---------------------------------------------------------------
     def _start_continuous(self, t_ns: int) -> None:
+        self._quiet_until_ns = 0  # the next window may now come earlier
         start = max(t_ns, self._analog_ready_ns)
         rate_code = (self.regs.values[ds.CRA] >> 2) & 7
         self._continuous = True
@@ -337,6 +343,7 @@ class HMC5883L(SensorChip):
         self._next_window_ns = self._anchor_ns
 
     def _start_single(self, t_ns: int) -> None:
+        self._quiet_until_ns = 0
         self._continuous = False
         start = max(t_ns, self._analog_ready_ns)
         self._next_window_ns = start + ds.MEASUREMENT_NS - ds.UPDATE_WINDOW_NS
@@ -347,6 +354,7 @@ class HMC5883L(SensorChip):
 
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
         if t1_ns < self._next_window_ns and t1_ns < self._commit_ns:
+            self._quiet_until_ns = min(self._next_window_ns, self._commit_ns)
             return
         while True:
             window, commit = self._next_window_ns, self._commit_ns
@@ -361,6 +369,7 @@ class HMC5883L(SensorChip):
                     self._skip_unobservable(t1_ns)
                 self._begin_window(self._next_window_ns)
         self._arm_pin()
+        self._quiet_until_ns = min(self._next_window_ns, self._commit_ns)
 
     def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
         """No measurement completes in (t0, t1]: windows due are skipped, a result being
