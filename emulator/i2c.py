@@ -194,7 +194,7 @@ class I2CBus:
                  name: str = "i2c") -> None:
         self.clock = clock
         self.name = name
-        self._write_read_spans: dict[tuple[int, int], tuple[int, int, int]] = {}
+        self._write_read_spans: dict[int, tuple[int, int, int]] = {}
         self.timing = timing or I2CTiming.hardware(100_000)
         self.devices: dict[int, I2CTarget] = {}
         self.log: list[I2CTransaction] | None = None
@@ -418,23 +418,25 @@ class I2CBus:
     def write_read(self, address: int, data: bytes, length: int) -> bytes:
         """START, address+W, ``data``, repeated START, address+R, ``length`` bytes, STOP.
 
-        The firmware's register read, so it has a fast path with the same semantics and timing
-        as :meth:`transfer` (which handles logging and every unusual case): the device sees
-        the same calls at the same virtual times. The three spans between them (START,
-        address and ``data``; Sr and address; the data read and STOP) come precomputed per
-        shape from the timing, and each is spent by stepping ``now_ns`` while it ends before
-        the clock's horizon (nothing falls due: what :meth:`VirtualClock.advance` would do).
+        The firmware's register read (one pointer byte, then the data), so that shape has a
+        fast path with the semantics, results and duration of :meth:`transfer` (which handles
+        logging, longer writes and every unusual case). Its device calls come at three
+        instants: address+W at the start, the pointer once it is clocked in, and Sr's address,
+        the read and STOP after Sr and the address byte (when :meth:`transfer` reads too). The
+        spans between them (START, address and pointer; Sr and address; the data read and
+        STOP) come precomputed per read length, and each is spent by stepping ``now_ns``
+        while it ends before the clock's horizon (nothing falls due: what
+        :meth:`VirtualClock.advance` would do), else by advancing the clock.
         """
         device = self.devices.get(address)
-        if device is None or self.log is not None or self.faults is not None or not data \
-                or length <= 0:
+        if device is None or self.log is not None or self.faults is not None \
+                or len(data) != 1 or length <= 0:
             return self.transfer(((address, data), (address, length)))[0]
         if not device.i2c_start(False):
             return self.transfer(((address, data), (address, length)))[0]
-        n = len(data)
-        spans = self._write_read_spans.get((n, length))
+        spans = self._write_read_spans.get(length)
         if spans is None:
-            spans = self._write_read_spans[n, length] = self._spans_of(n, length)
+            spans = self._write_read_spans[length] = self._spans_of(length)
         write_ps, restart_ps, read_ps = spans
         clock = self.clock
         ps = self._carry_ps + write_ps
@@ -443,15 +445,12 @@ class I2CBus:
             clock.now_ns = t
         else:
             clock.advance_to(t)
-        acked = device.i2c_write(data)
-        if acked < n:
-            t = self.timing
-            ns, self._carry_ps = divmod(ps % 1000 - (n - acked - 1) * t.write_byte_ps
-                                        + t.stop_ps, 1000)
+        if not device.i2c_write(data):  # the pointer byte NACKed
+            ns, self._carry_ps = divmod(ps % 1000 + self.timing.stop_ps, 1000)
             device.i2c_stop()
             clock.advance(ns)
             self.transactions += 1
-            raise NackError(address, f"data byte {acked}")
+            raise NackError(address, "data byte 0")
         ps = ps % 1000 + restart_ps
         t = clock.now_ns + ps // 1000
         if t < clock.horizon_ns:
@@ -476,10 +475,10 @@ class I2CBus:
         self.transactions += 1
         return result
 
-    def _spans_of(self, written: int, length: int) -> tuple[int, int, int]:
-        """The three spans of a ``written``-byte write then ``length``-byte read, in ps."""
+    def _spans_of(self, length: int) -> tuple[int, int, int]:
+        """The three spans of a pointer write then a ``length``-byte read, in ps."""
         t = self.timing
-        return (t.start_ps + (written + 1) * t.write_byte_ps, t.restart_ps + t.write_byte_ps,
+        return (t.start_ps + 2 * t.write_byte_ps, t.restart_ps + t.write_byte_ps,
                 length * t.read_byte_ps + t.stop_ps)
 
     def quick(self, address: int, read: bool = False) -> bool:
