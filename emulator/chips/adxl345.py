@@ -473,7 +473,7 @@ class ADXL345(SensorChip):
 
     def _update_ticking(self, now: int) -> None:
         """Start or stop the undecimated evaluation, aligned to the output sample grid."""
-        self._quiet_until_ns = 0  # a tick may now come earlier than the next sample
+        self._quiet_until_ns = 0  # (sampling restarts come here too) the schedule may move earlier
         nxt = self._next_sample_ns
         if nxt is None or self._asleep() or not self._detector.wants_ticks:
             self._next_tick_ns = None
@@ -483,7 +483,6 @@ class ADXL345(SensorChip):
             self._next_tick_ns = nxt - (nxt - start - 1) // TICK_NS * TICK_NS
 
     def _start_sampling(self, now: int, turn_on: bool) -> None:
-        self._quiet_until_ns = 0
         self._period_ns = self._sample_period_ns()
         self._next_sample_ns = now + self._period_ns + (TURN_ON_NS if turn_on else 0)
         self._next_tick_ns = None
