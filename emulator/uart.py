@@ -74,7 +74,9 @@ class UART:
         self.misuse = misuse or MisuseLog()
         self.peer: UART | None = None
         self._line_free_ps = 0
-        self._incoming: deque[tuple[int, int]] = deque()
+        # chunks on their way in: [end of the first byte (ps), byte time (ps), bytes, how many
+        # of them have been collected]; byte i of a chunk is complete at end + i * byte time
+        self._incoming: deque[list] = deque()
         self._rx = bytearray()
         self.bytes_sent = 0
         self.bytes_received = 0
@@ -133,12 +135,14 @@ class UART:
                                f"{self.format}: framing errors")
             return
         incoming = self._incoming
-        arriving: Iterable[tuple[int, int]] = enumerate(data)
-        if self.rx_faults is not None:
+        if self.rx_faults is None:
+            incoming.append([start_ps + step_ps, step_ps, data, 0])
+        else:  # what the faults let through, byte by byte
+            arriving: Iterable[tuple[int, int]] = enumerate(data)
             for fault in self.rx_faults:
                 arriving = fault.on_receive(self, start_ps, step_ps, list(arriving))
-        for i, byte in arriving:
-            incoming.append((start_ps + (i + 1) * step_ps, byte))
+            for i, byte in arriving:
+                incoming.append([start_ps + (i + 1) * step_ps, step_ps, bytes((byte,)), 0])
         if self._listeners:
             done_ns = -(-(start_ps + len(data) * step_ps) // 1000)
             self.clock.schedule_at(max(done_ns, self.clock.now_ns), self._notify)
@@ -158,13 +162,23 @@ class UART:
         now_ps = self.clock.now_ns * 1000
         rx = self._rx
         limit = self.rx_fifo_size
-        while incoming and incoming[0][0] <= now_ps:
-            _, byte = incoming.popleft()
-            if limit is not None and len(rx) >= limit:
-                self.overruns += 1
-                continue
-            rx.append(byte)
-            self.bytes_received += 1
+        while incoming:
+            chunk = incoming[0]
+            first_end_ps, step_ps, data, done = chunk
+            if now_ps < first_end_ps + done * step_ps:
+                return  # its next byte is still on the line
+            complete = min(len(data), (now_ps - first_end_ps) // step_ps + 1)
+            new = data[done:complete]
+            if limit is not None and len(rx) + len(new) > limit:  # the FIFO fills up: ORE
+                room = max(0, limit - len(rx))
+                self.overruns += len(new) - room
+                new = new[:room]
+            rx += new
+            self.bytes_received += len(new)
+            if complete < len(data):
+                chunk[3] = complete
+                return
+            incoming.popleft()
 
     @property
     def in_waiting(self) -> int:

@@ -23,6 +23,7 @@ from emulator.i2c import I2CBus, I2CTiming
 from emulator.motion import static, turntable
 from emulator.rigs import paper_rig
 from emulator.spi import SPIBus
+from emulator.uart import UART
 from emulator.world import Mount, World
 
 from .targets import ScriptedI2CTarget
@@ -316,3 +317,55 @@ def test_world_inputs_are_the_states_own_values(times, switches):
             assert _bits(got) == _bits(expected)
             mounted = world.source(quantity, Mount.axes("y", "-x", "z"))(t_ns)
             assert mounted == rot.apply(Mount.axes("y", "-x", "z").chip_from_body, got)
+
+
+# -- the UART's byte times ----------------------------------------------------------------------
+uart_ops = st.lists(st.one_of(
+    st.tuples(st.just("write"), st.binary(min_size=0, max_size=12)),
+    st.tuples(st.just("wait"), st.integers(0, 400_000)),
+    st.tuples(st.just("read"), st.integers(-1, 8))), max_size=30)
+
+
+@given(uart_ops, st.sampled_from([None, 1, 4, 16]))
+def test_uart_delivers_each_byte_when_its_stop_bit_has_passed(ops, fifo_size):
+    """Against a byte-by-byte model: byte i of a write is received at the end of its frame
+    (start + (i + 1) byte times, writes queue up on the line), a full FIFO drops what comes."""
+    clock = VirtualClock()
+    sender, port = UART(clock, "a"), UART(clock, "b", rx_fifo_size=fifo_size)
+    sender.connect(port)
+    step_ps = sender.format.byte_ps
+    line_free_ps = 0
+    pending: list[tuple[int, int]] = []  # (end ps, byte) in line order
+    model_rx = bytearray()
+    overruns = received = 0
+    for kind, value in ops:
+        if kind == "write":
+            start = max(clock.now_ns * 1000, line_free_ps)
+            pending += [(start + (i + 1) * step_ps, b) for i, b in enumerate(value)]
+            line_free_ps = start + len(value) * step_ps
+            sender.write(value)
+        elif kind == "wait":
+            clock.advance(value)
+        else:
+            now_ps = clock.now_ns * 1000
+            while pending and pending[0][0] <= now_ps:
+                _, byte = pending.pop(0)
+                if fifo_size is not None and len(model_rx) >= fifo_size:
+                    overruns += 1
+                else:
+                    model_rx.append(byte)
+                    received += 1
+            n = len(model_rx) if value < 0 else min(value, len(model_rx))
+            expected = bytes(model_rx[:n])
+            del model_rx[:n]
+            assert port.read(value) == expected
+            assert port.overruns == overruns
+    clock.advance(max(0, line_free_ps // 1000 + 1 - clock.now_ns))
+    for _, byte in pending:
+        if fifo_size is not None and len(model_rx) >= fifo_size:
+            overruns += 1
+        else:
+            model_rx.append(byte)
+            received += 1
+    assert port.read() == bytes(model_rx)
+    assert (port.overruns, port.bytes_received) == (overruns, received)
