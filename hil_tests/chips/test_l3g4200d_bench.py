@@ -1,6 +1,6 @@
 """Speed of the L3G4200D's hot paths (pytest-benchmark; run with --benchmark-enable -m benchmark).
 
-Target (CHIPS.md): a six-byte data read through ``bus.write_read`` including the chip's catch-up
+Target: a six-byte data read through ``bus.write_read`` including the chip's catch-up
 with virtual time, <= 5 us median.
 """
 
