@@ -79,9 +79,9 @@ class _FaultedInput:
         return value
 
 
-class InputFault(Fault):
-    """A fault of the physical input (see the module docstring). One count per window that
-    changed at least one sample; ``samples`` counts the samples changed."""
+class ChipFault(Fault):
+    """A fault installed on one emulated chip: the install/remove bookkeeping is here, what the
+    fault does to its chip is in ``_attach`` and ``_detach``."""
 
     layer = "sensor"
     per_window = True
@@ -90,13 +90,49 @@ class InputFault(Fault):
     def __init__(self, timing: FaultTiming | None = None, *, name: str | None = None,
                  seed: int = 0) -> None:
         super().__init__(timing, name=name, seed=seed)
-        self.chip: SensorChip | None = None
+        self.chip: RegisterChip | None = None
+
+    def _check_target(self, target: Any) -> RegisterChip:
+        if not isinstance(target, RegisterChip):
+            raise ConfigError("target", target, "an emulated chip (a RegisterChip)")
+        return target
+
+    def install(self, target: RegisterChip) -> ChipFault:
+        chip = self._check_target(target)
+        self._installing(chip.name)
+        self.chip = chip
+        self._attach(chip)
+        return self
+
+    def remove(self) -> None:
+        chip = self.chip
+        if chip is None or not self.installed:
+            return
+        self._detach(chip)
+        self.installed = False
+        self.chip = None
+
+    def _attach(self, chip: RegisterChip) -> None:
+        raise NotImplementedError
+
+    def _detach(self, chip: RegisterChip) -> None:
+        raise NotImplementedError
+
+
+class InputFault(ChipFault):
+    """A fault of the physical input (see the module docstring). One count per window that
+    changed at least one sample; ``samples`` counts the samples changed."""
+
+    def __init__(self, timing: FaultTiming | None = None, *, name: str | None = None,
+                 seed: int = 0) -> None:
+        super().__init__(timing, name=name, seed=seed)
         self.samples = 0
         self._counted = -1
 
-    def install(self, target: SensorChip) -> InputFault:
-        chip = check_sensor(target)
-        self._installing(chip.name)
+    def _check_target(self, target: Any) -> SensorChip:
+        return check_sensor(target)
+
+    def _attach(self, chip: SensorChip) -> None:
         source = chip.input_source
         if not isinstance(source, _FaultedInput):
             source = _FaultedInput(source)
@@ -104,24 +140,17 @@ class InputFault(Fault):
             chip.connect_input(source)
         else:
             source.faults.append(self)
-        self.chip = chip
         self._on_install(chip)
-        return self
 
     def _on_install(self, chip: SensorChip) -> None:
         """Anything that depends on the chip (its quantity)."""
 
-    def remove(self) -> None:
-        chip = self.chip
-        if chip is None or not self.installed:
-            return
+    def _detach(self, chip: SensorChip) -> None:
         source = chip.input_source
         if isinstance(source, _FaultedInput) and self in source.faults:
             source.faults.remove(self)
             if not source.faults:
                 chip.connect_input(source.original)
-        self.installed = False
-        self.chip = None
 
     def apply(self, t_ns: int, value: Vector) -> Vector:
         index = self.timing.window_of(t_ns)
@@ -220,39 +249,29 @@ class Saturation(InputFault):
         return (v if m[0] else value[0], v if m[1] else value[1], v if m[2] else value[2])
 
 
-class Dropout(Fault):
+class Dropout(ChipFault):
     """No new data in each window (see the module docstring). One count per window."""
 
     kind = "sensor.dropout"
-    layer = "sensor"
-    per_window = True
-    unit = "window"
 
     def __init__(self, timing: FaultTiming | None = None, *, name: str | None = None,
                  seed: int = 0) -> None:
         super().__init__(timing, name=name, seed=seed)
-        self.chip: RegisterChip | None = None
         self._counted = -1
 
-    def install(self, target: RegisterChip) -> Dropout:
-        if not isinstance(target, RegisterChip):
-            raise ConfigError("target", target, "an emulated chip (a RegisterChip)")
-        if target.time_filter is not None:
-            raise ConfigError("target", target.name, "a chip without a dropout installed")
-        self._installing(target.name)
-        target.sync()
-        target.time_filter = self._pass
-        self.chip = target
-        return self
+    def _check_target(self, target: Any) -> RegisterChip:
+        chip = super()._check_target(target)
+        if chip.time_filter is not None:
+            raise ConfigError("target", chip.name, "a chip without a dropout installed")
+        return chip
 
-    def remove(self) -> None:
-        chip = self.chip
-        if chip is None or not self.installed:
-            return
+    def _attach(self, chip: RegisterChip) -> None:
+        chip.sync()
+        chip.time_filter = self._pass
+
+    def _detach(self, chip: RegisterChip) -> None:
         chip.sync()
         chip.time_filter = None
-        self.installed = False
-        self.chip = None
 
     def _pass(self, t0_ns: int, t1_ns: int) -> None:
         """Hand the chip (t0, t1] in pieces: its own dynamics outside the windows, dropped
@@ -277,34 +296,17 @@ class Dropout(Fault):
             chip._advance(t, t1_ns)
 
 
-class NotAnswering(Fault):
+class NotAnswering(ChipFault):
     """The chip NACKs its IIC address in each window. One count per window."""
 
     kind = "sensor.not_answering"
-    layer = "sensor"
-    per_window = True
-    unit = "window"
 
-    def __init__(self, timing: FaultTiming | None = None, *, name: str | None = None,
-                 seed: int = 0) -> None:
-        super().__init__(timing, name=name, seed=seed)
-        self.chip: RegisterChip | None = None
+    def _attach(self, chip: RegisterChip) -> None:
+        self.follow_windows(chip.clock, self._silent, self._back)
 
-    def install(self, target: RegisterChip) -> NotAnswering:
-        if not isinstance(target, RegisterChip):
-            raise ConfigError("target", target, "an emulated chip (a RegisterChip)")
-        self._installing(target.name)
-        self.chip = target
-        self.follow_windows(target.clock, self._silent, self._back)
-        return self
-
-    def remove(self) -> None:
-        if self.chip is None or not self.installed:
-            return
+    def _detach(self, chip: RegisterChip) -> None:
         self._stop_following()
-        self.chip.responding = True
-        self.installed = False
-        self.chip = None
+        chip.responding = True
 
     def _silent(self, index: int) -> None:
         assert self.chip is not None
@@ -329,13 +331,11 @@ def reset_configuration(chip: RegisterChip) -> None:
             chip.write_register(register.addr, register.reset)
 
 
-class BrownOut(Fault):
+class BrownOut(ChipFault):
     """A supply dip at the start of each window (see the module docstring). One count per
     brown-out."""
 
     kind = "sensor.brown_out"
-    layer = "sensor"
-    per_window = True
     unit = "brown-out"
 
     def __init__(self, *, id_value: int = 0x00, until: str = "power_cycle",
@@ -345,31 +345,25 @@ class BrownOut(Fault):
         self.id_value = check_count("id_value", id_value, 0, 255)
         check_choice("until", until, UNTIL)
         self.until = until
-        self.chip: RegisterChip | None = None
         self._identity: tuple[int, ...] = ()
         self.wrong_id = False
 
     def parameters(self) -> dict[str, Any]:
         return {"id_value": self.id_value, "until": self.until}
 
-    def install(self, target: RegisterChip) -> BrownOut:
-        if not isinstance(target, RegisterChip):
-            raise ConfigError("target", target, "an emulated chip (a RegisterChip)")
-        if not target.identity_registers:
-            raise ConfigError("target", target.name, "a chip with declared identity registers")
-        self._installing(target.name)
-        self.chip = target
-        self._identity = tuple(target.regs.peek(a) for a in target.identity_registers)
-        self.follow_windows(target.clock, self._brown_out, self._window_over)
-        return self
+    def _check_target(self, target: Any) -> RegisterChip:
+        chip = super()._check_target(target)
+        if not chip.identity_registers:
+            raise ConfigError("target", chip.name, "a chip with declared identity registers")
+        return chip
 
-    def remove(self) -> None:
-        if self.chip is None or not self.installed:
-            return
+    def _attach(self, chip: RegisterChip) -> None:
+        self._identity = tuple(chip.regs.peek(a) for a in chip.identity_registers)
+        self.follow_windows(chip.clock, self._brown_out, self._window_over)
+
+    def _detach(self, chip: RegisterChip) -> None:
         self._stop_following()
         self._restore_identity()
-        self.installed = False
-        self.chip = None
 
     def _brown_out(self, index: int) -> None:
         chip = self.chip
