@@ -122,13 +122,18 @@ class Tally:
 
 @dataclass(frozen=True)
 class Snapshot:
-    """The loop's state for a periodic report: this stretch, the whole run, the lag now."""
+    """The loop's state for a periodic report: this stretch, the whole run, the lag now.
+
+    ``wall_elapsed_ns`` is the wall time since the loop started, idle time and the loop's own
+    work between frames included (the tallies count only the time inside frames).
+    """
 
     interval: Tally
     total: Tally
     lag_ns: int
     bytes_out: int
     dropped_bytes: int
+    wall_elapsed_ns: int
 
 
 class RealTimeLoop:
@@ -252,7 +257,7 @@ class RealTimeLoop:
             done += 1
             if every_ns and self._wall_ns() >= next_report:
                 report(Snapshot(interval, self.total, self.lag_ns, self.bytes_out,
-                                self.dropped_bytes))
+                                self.dropped_bytes, self.pacer.wall_elapsed_ns()))
                 interval = Tally()
                 next_report = self._wall_ns() + every_ns
         self.finish(None if duration_ns is None else start_ns + duration_ns)

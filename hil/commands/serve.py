@@ -124,18 +124,23 @@ class Reporter:
         self.late_after_ns = late_after_ns
         self.status_every_ns = round(status_every_s * 1e9)
         self.stream = stream or sys.stderr
-        self._since_status_ns = 0
+        self._last_report_ns = 0
+        self._last_status_ns = 0
 
     def __call__(self, snap: Snapshot) -> None:
         interval, total = snap.interval, snap.total
-        self._since_status_ns += interval.wall_ns
+        since_report_ns = snap.wall_elapsed_ns - self._last_report_ns
+        self._last_report_ns = snap.wall_elapsed_ns
         if interval.late:
             self._print(f"serve: behind real time: {interval.late} of {interval.frames} frames "
                         f"late (> {_ms(self.late_after_ns)}) in the last "
-                        f"{interval.wall_ns / 1e9:.1f} s; lag now {_ms(snap.lag_ns)}, max "
+                        f"{since_report_ns / 1e9:.1f} s; lag now {_ms(snap.lag_ns)}, max "
                         f"{_ms(interval.max_lag_ns)}; {_cause(interval)}")
-        if self.status_every_ns and self._since_status_ns >= self.status_every_ns:
-            self._since_status_ns = 0
+        # wall time as the loop saw it: the frames' own wall time leaves out the loop's work
+        # between frames, so a status due every report would sometimes be skipped
+        if (self.status_every_ns
+                and snap.wall_elapsed_ns - self._last_status_ns >= self.status_every_ns):
+            self._last_status_ns = snap.wall_elapsed_ns
             self._print(f"serve: {total.virtual_ns / 1e9:.1f} s: {total.frames} frames, "
                         f"{snap.bytes_out} bytes, {snap.dropped_bytes} dropped, lag "
                         f"{_ms(snap.lag_ns)} (max {_ms(total.max_lag_ns)}), {total.late} late")

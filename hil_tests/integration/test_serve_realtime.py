@@ -252,3 +252,19 @@ def test_a_second_signal_interrupts_at_once():
     with StopRequest(), pytest.raises(KeyboardInterrupt):
         signal.raise_signal(signal.SIGINT)
         signal.raise_signal(signal.SIGINT)
+
+
+def test_snapshots_carry_the_wall_time_the_loop_saw_between_reports():
+    loop, _, wall = make_loop()
+    snapshots = []
+
+    def report(snapshot):
+        snapshots.append(snapshot)
+        wall.ns += 3 * MS  # the report's own work is wall time no frame counts
+
+    loop.run(1.0, report=report, report_every_s=0.25)
+    elapsed = [s.wall_elapsed_ns for s in snapshots]
+    assert len(snapshots) == 3
+    assert all(b - a >= 250 * MS for a, b in itertools.pairwise([0, *elapsed]))
+    assert all(s.interval.wall_ns < b - a
+               for s, (a, b) in zip(snapshots[1:], itertools.pairwise(elapsed), strict=True))
