@@ -12,6 +12,8 @@ padded with zeros, as :class:`emulator.radio.air.AirPacket` carries them.
 
 from __future__ import annotations
 
+import binascii
+from collections.abc import Callable
 from functools import lru_cache
 
 PREAMBLE_BITS = 8
@@ -26,10 +28,12 @@ class CRC:
     """An MSB-first CRC without reflection or final XOR (nrf24l01.md §4.3).
 
     Per bit ``b``: ``fb = msb(crc) ^ b; crc = crc << 1 (mod 2^width); if fb: crc ^= poly``.
-    :meth:`update_bytes` does eight such steps per byte through a table.
+    :meth:`update_bytes` does eight such steps per byte through a table; for the 16-bit
+    register with polynomial 0x1021 it calls ``binascii.crc_hqx``, which is that same
+    MSB-first shift register (no reflection, no final XOR) in C.
     """
 
-    __slots__ = ("bytes", "init", "mask", "poly", "table", "width")
+    __slots__ = ("_bytes_in_c", "bytes", "init", "mask", "poly", "table", "width")
 
     def __init__(self, width: int, poly: int, init: int) -> None:
         self.width = width
@@ -38,6 +42,8 @@ class CRC:
         self.init = init
         self.mask = (1 << width) - 1
         self.table = tuple(self._shift_bits(byte << (width - 8), 8) for byte in range(256))
+        self._bytes_in_c: Callable[[bytes, int], int] | None = (
+            binascii.crc_hqx if (width, poly) == (16, 0x1021) else None)
 
     def _shift_bits(self, crc: int, nbits: int) -> int:
         """The register after ``nbits`` steps with zero input bits."""
@@ -62,6 +68,9 @@ class CRC:
 
     def update_bytes(self, crc: int, data: bytes) -> int:
         """Shift whole bytes (each MSB first) through the register."""
+        in_c = self._bytes_in_c
+        if in_c is not None:
+            return in_c(data, crc)
         table, mask, down = self.table, self.mask, self.width - 8
         for byte in data:
             crc = ((crc << 8) & mask) ^ table[(crc >> down ^ byte) & 0xFF]

@@ -50,3 +50,14 @@ def test_a_packet_passes_and_any_burst_of_up_to_16_errors_fails(payload, pid, no
             width = burst.bit_length()
             flipped = value ^ (burst << (total - start - width))
             assert not accepted(flipped.to_bytes(len(bits), "big"), nbits, address)
+
+
+@given(st.binary(max_size=40), st.integers(0, 0xFFFF))
+def test_crc16_bytes_in_c_are_the_bitwise_shift_register(data, start):
+    # update_bytes goes through binascii.crc_hqx for CRC-16; update_bits steps the register
+    # (section 4.3) through its table, byte by byte; CRC-8 has no C path and must agree too
+    from emulator.radio.esb import CRC8, CRC16
+    bits = int.from_bytes(data, "big")
+    assert CRC16.update_bytes(start, data) == CRC16.update_bits(start, bits, 8 * len(data))
+    assert CRC8.update_bytes(start & 0xFF, data) == CRC8.update_bits(start & 0xFF, bits,
+                                                                     8 * len(data))
