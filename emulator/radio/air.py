@@ -11,15 +11,17 @@ than being dropped by fiat.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 from ..clock import VirtualClock
 
 
-@dataclass(frozen=True)
-class AirPacket:
-    """One transmission. ``bits`` is MSB-first packed, ``nbits`` long (preamble excluded)."""
+class AirPacket(NamedTuple):
+    """One transmission. ``bits`` is MSB-first packed, ``nbits`` long (preamble excluded).
+
+    Immutable; a named tuple rather than a frozen dataclass because one is made per packet and
+    a tuple is built several times faster.
+    """
 
     sender: object
     rf_channel: int

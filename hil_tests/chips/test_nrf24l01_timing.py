@@ -295,7 +295,7 @@ def test_ack_address_must_arrive_within_the_window(clock, late_us, acked):
     class LateAcks(ScriptedMedium):
         def transmit(self, packet):
             if packet.sender.regs.values[CONFIG] & PRIM_RX:
-                packet = type(packet)(**{**packet.__dict__, "start_ns": packet.start_ns + late})
+                packet = packet._replace(start_ns=packet.start_ns + late)
             super().transmit(packet)
 
     medium = LateAcks(clock)
