@@ -29,6 +29,9 @@ class Pin:
         self.direction = direction
         self._level = 1 if level else 0
         self._callbacks: list[tuple[str, EdgeCallback]] = []
+        # the callbacks of each edge in registration order, rebuilt whenever the list changes:
+        # what ``drive`` walks, so a change costs no filtering (index 0 falling, 1 rising)
+        self._by_edge: tuple[tuple[EdgeCallback, ...], tuple[EdgeCallback, ...]] = ((), ())
         # True when someone waits for edges (a lazy chip must then schedule its changes); kept
         # with the callbacks, so chips test it on every access without a call
         self.has_listeners = False
@@ -64,10 +67,8 @@ class Pin:
             return
         self._level = level
         self.edges += 1
-        edge = "rising" if level else "falling"
-        for wanted, callback in tuple(self._callbacks):
-            if wanted == "both" or wanted == edge:
-                callback(self, level)
+        for callback in self._by_edge[level]:
+            callback(self, level)
 
     def set_refresh(self, refresh: Callable[[], None] | None) -> None:
         """Called before every read of ``value`` (for chips that update lazily)."""
@@ -78,7 +79,7 @@ class Pin:
         """Call ``callback(pin, level)`` on every ``edge`` ('rising', 'falling', 'both')."""
         check_choice("edge", edge, EDGES)
         self._callbacks.append((edge, callback))
-        self.has_listeners = True
+        self._sort_callbacks()
         for hook in tuple(self._listen_hooks):
             hook()
         return callback
@@ -90,7 +91,13 @@ class Pin:
 
     def remove_callback(self, callback: EdgeCallback) -> None:
         self._callbacks = [(e, c) for e, c in self._callbacks if c is not callback]
-        self.has_listeners = bool(self._callbacks)
+        self._sort_callbacks()
+
+    def _sort_callbacks(self) -> None:
+        callbacks = self._callbacks
+        self._by_edge = (tuple(c for e, c in callbacks if e != "rising"),
+                         tuple(c for e, c in callbacks if e != "falling"))
+        self.has_listeners = bool(callbacks)
 
     def __repr__(self) -> str:
         return f"<Pin {self.name} {self.direction} level={self._level}>"

@@ -93,6 +93,33 @@ def test_pin_edges_fire_callbacks_and_refresh_runs_before_reads():
     assert calls == [0]
 
 
+@given(st.lists(st.tuples(st.sampled_from(("add", "remove", "drive")),
+                          st.sampled_from(("rising", "falling", "both")), st.integers(0, 3)),
+                max_size=30))
+def test_each_edge_calls_its_callbacks_in_the_order_they_were_added(ops):
+    # drive walks per-edge tuples rebuilt on every change; this is what they must equal
+    clock = VirtualClock()
+    pin = Pin("IRQ", clock)
+    seen: list[tuple[int, int]] = []
+    registered: list[tuple[str, object]] = []
+    callbacks = [lambda p, level, k=k: seen.append((k, level)) for k in range(4)]
+    for op, edge, k in ops:
+        if op == "add":
+            pin.on_edge(callbacks[k], edge)
+            registered.append((edge, callbacks[k]))
+        elif op == "remove":
+            pin.remove_callback(callbacks[k])
+            registered = [(e, c) for e, c in registered if c is not callbacks[k]]
+        else:
+            level = 1 - pin.value
+            seen.clear()
+            pin.drive(level)
+            name = "rising" if level else "falling"
+            expected = [c for e, c in registered if e in ("both", name)]
+            assert seen == [(callbacks.index(c), level) for c in expected]
+        assert pin.has_listeners == bool(registered)
+
+
 def test_listen_hooks_run_when_someone_starts_listening():
     clock = VirtualClock()
     pin = Pin("INT1", clock)
