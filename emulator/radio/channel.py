@@ -201,6 +201,7 @@ class RadioChannel:
             raise ConfigError(unknown[0], parameters[unknown[0]],
                               f"a channel model parameter: one of {', '.join(MODEL_PARAMETERS)}")
         self.clock = clock
+        self._mean_power: dict[tuple[float, float, int], float] = {}
         self.model = replace(model or ChannelModel(), **parameters)
         self._seed = seed_sequence(rng)
         self.distance_m = distance_m
@@ -214,6 +215,25 @@ class RadioChannel:
         self.faults: list[ChannelFault] | None = None
 
     # -- configuration ----------------------------------------------------------------------------
+    @property
+    def model(self) -> ChannelModel:
+        """The physical parameters; setting a new model forgets the mean powers it gave."""
+        return self._model
+
+    @model.setter
+    def model(self, model: ChannelModel) -> None:
+        self._model = model
+        self._mean_power = {}
+
+    def _mean_rx_power_dbm(self, tx_power_dbm: float, distance_m: float, rf_channel: int) -> float:
+        """The model's mean received power, computed once per (power, distance, RF channel): a
+        pure function of those and the model, which is all the key and the cache hold."""
+        key = (tx_power_dbm, distance_m, rf_channel)
+        power = self._mean_power.get(key)
+        if power is None:
+            power = self._mean_power[key] = self._model.mean_rx_power_dbm(*key)
+        return power
+
     @property
     def distance_m(self) -> float:
         """Distance of every pair of radios without an override, in metres."""
@@ -298,16 +318,19 @@ class RadioChannel:
     def transmit(self, packet: AirPacket) -> None:
         """Carry ``packet`` to every other attached radio; each receives it at ``packet.end_ns``."""
         sender = self._node(packet.sender, "packet.sender")
-        if packet.data_rate_bps not in self.model.sensitivity_dbm:
+        if packet.data_rate_bps not in self._model.sensitivity_dbm:
             raise ConfigError("packet.data_rate_bps", packet.data_rate_bps,
-                              f"one of {sorted(self.model.sensitivity_dbm)}")
+                              f"one of {sorted(self._model.sensitivity_dbm)}")
         if not 0 < packet.nbits <= 8 * len(packet.bits):
             raise ConfigError("packet.nbits", packet.nbits,
                               f"from 1 to 8 x len(bits) = {8 * len(packet.bits)}")
         self.stats.transmissions += 1
-        self._longest_ns = max(self._longest_ns, packet.duration_ns)
-        model = self.model
-        due_ns = max(packet.end_ns, self.clock.now_ns)
+        if packet.duration_ns > self._longest_ns:
+            self._longest_ns = packet.duration_ns
+        end_ns = packet.start_ns + packet.duration_ns
+        now_ns = self.clock.now_ns
+        due_ns = end_ns if end_ns > now_ns else now_ns
+        rf_channel = packet.rf_channel
         for node in self._nodes:
             if node is sender:
                 continue
@@ -316,8 +339,11 @@ class RadioChannel:
             if self.faults is not None:
                 for fault in self.faults:
                     distance = fault.distance_m(packet, node.radio, distance)
-            gain = self._fading_of(key, packet.rf_channel).power_gain(packet.start_ns)
-            power = (model.mean_rx_power_dbm(packet.tx_power_dbm, distance, packet.rf_channel)
+            fading = self._fading.get(key)
+            if fading is None:
+                fading = self._fading_of(key, rf_channel)
+            gain = fading.power_gain(packet.start_ns)
+            power = (self._mean_rx_power_dbm(packet.tx_power_dbm, distance, rf_channel)
                      + 10.0 * math.log10(max(gain, 1e-300)))
             arrival = _Arrival(packet, sender, power)
             node.arrivals.append(arrival)

@@ -261,3 +261,22 @@ def test_a_packet_captures_the_receiver_over_one_7_db_weaker():
 def test_no_collision_without_overlap_or_on_another_rf_channel():
     assert _collide(10.0, 700_000) == ([True, True], 0)
     assert _collide(10.0, 100_000, rf_channel=42) == ([True, True], 0)
+
+
+def test_the_mean_power_follows_a_new_model_and_distance():
+    # the channel keeps the mean received power per (power, distance, RF channel); a packet
+    # after a change of distance or of the whole model must see the new figure
+    channel, uav, ground = link(50.0, seed=4, rician_k_db=40.0)
+    bits, nbits = _bits()
+
+    def received_dbm() -> float:
+        channel.transmit(air_packet(uav, channel.clock.now_ns, bits, nbits))
+        channel.clock.advance(50_000_000)
+        return ground.received[-1].power_dbm
+
+    near = received_dbm()
+    channel.distance_m = 500.0
+    far = received_dbm()
+    assert near - far == pytest.approx(20.0, abs=1.0)  # free space: 20 dB per decade, K 40 dB
+    channel.model = ChannelModel(antenna_gain_dbi=10.8107, rician_k_db=40.0)
+    assert received_dbm() - far == pytest.approx(20.0, abs=1.0)  # 10 dB more at each end
