@@ -28,7 +28,6 @@ no final XOR) over LEN, SEQ and PAYLOAD. Multi-byte fields little-endian.
 from __future__ import annotations
 
 import binascii
-import math
 import struct
 from dataclasses import dataclass
 from enum import IntFlag
@@ -52,6 +51,7 @@ PAYLOAD_SIZE = PAYLOAD.size
 CENTI = 100.0
 ANGLE_LIMIT_DEG = 32767 / CENTI
 SEQ_MODULUS = 1 << 16
+_NUMBER = (int, float)
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,8 +66,9 @@ class Telemetry:
 
 
 def _centi(name: str, angle_deg: float) -> int:
-    if not (isinstance(angle_deg, int | float) and math.isfinite(angle_deg)
-            and -ANGLE_LIMIT_DEG <= angle_deg <= ANGLE_LIMIT_DEG):
+    # NaN fails both comparisons and the infinities the range, so the range check is also the
+    # finiteness check
+    if not (isinstance(angle_deg, _NUMBER) and -ANGLE_LIMIT_DEG <= angle_deg <= ANGLE_LIMIT_DEG):
         raise ValueError(f"{name}={angle_deg!r} is not allowed: a finite angle from "
                          f"-{ANGLE_LIMIT_DEG} to {ANGLE_LIMIT_DEG} degrees")
     return round(angle_deg * CENTI)
@@ -87,7 +88,15 @@ def unpack_telemetry(payload: bytes) -> Telemetry:
     if len(payload) != PAYLOAD_SIZE:
         raise ValueError(f"payload length={len(payload)} is not allowed: {PAYLOAD_SIZE} bytes")
     seq, pitch, roll, yaw, status = PAYLOAD.unpack(payload)
-    return Telemetry(seq, pitch / CENTI, roll / CENTI, yaw / CENTI, Status(status))
+    flags = _STATUS_OF.get(status)
+    if flags is None:
+        flags = _STATUS_OF[status] = Status(status)
+    return Telemetry(seq, pitch / CENTI, roll / CENTI, yaw / CENTI, flags)
+
+
+# Status(value) for each status word seen: the enum returns the same (cached) member for a
+# value every time, this only skips its slow constructor; at most 65536 entries
+_STATUS_OF: dict[int, Status] = {}
 
 
 # -- UART frame ------------------------------------------------------------------------------------

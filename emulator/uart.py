@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Protocol
 
 from .clock import VirtualClock
@@ -41,9 +42,9 @@ class UARTFormat:
     def frame_bits(self) -> float:
         return 1 + self.data_bits + (self.parity != "N") + self.stop_bits
 
-    @property
+    @cached_property
     def byte_ps(self) -> int:
-        """One byte's time on the line, in picoseconds."""
+        """One byte's time on the line, in picoseconds (worked out once per format)."""
         return round(self.frame_bits * 10**12 / self.baud)
 
     def __str__(self) -> str:
@@ -128,7 +129,7 @@ class UART:
 
     # -- receive --------------------------------------------------------------------------------
     def _arrive(self, sender: UART, start_ps: int, step_ps: int, data: bytes) -> None:
-        if sender.format != self.format:
+        if sender.format is not self.format and sender.format != self.format:
             self.framing_errors += len(data)
             self.misuse.report(self.clock.now_ns, self.name,
                                f"{len(data)} byte(s) at {sender.format} on a port set to "
@@ -190,7 +191,10 @@ class UART:
         """Return up to ``size`` received bytes (all with -1) without waiting."""
         self._collect()
         rx = self._rx
-        n = len(rx) if size < 0 else min(size, len(rx))
-        out = bytes(rx[:n])
-        del rx[:n]
+        if size < 0 or size >= len(rx):
+            out = bytes(rx)
+            rx.clear()
+            return out
+        out = bytes(rx[:size])
+        del rx[:size]
         return out

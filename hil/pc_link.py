@@ -38,7 +38,9 @@ from emulator.errors import ConfigError
 from emulator.uart import UART
 
 _HEADER = FRAME_HEADER.size
+_CRC_SIZE = FRAME_CRC.size
 _FIRST_SYNC = FRAME_SYNC[0]
+_BYTES_LIKE = (bytes, bytearray, memoryview)
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,8 +127,10 @@ class FrameDecoder:
 
     def feed(self, data: bytes | bytearray | memoryview) -> list[Frame]:
         """Add received bytes; returns the frames they completed, in order."""
-        if not isinstance(data, bytes | bytearray | memoryview):
+        if not isinstance(data, _BYTES_LIKE):
             raise ConfigError("data", type(data).__name__, "bytes, bytearray or memoryview")
+        if not data and not self._buf:
+            return []  # nothing held back and nothing new: no frame can complete
         self._buf += data
         return self._scan(final=False)
 
@@ -141,6 +145,7 @@ class FrameDecoder:
         buf = self._buf
         size = len(buf)
         frames: list[Frame] = []
+        max_payload = self.max_payload
         pos = 0
         while True:
             start = buf.find(FRAME_SYNC, pos)
@@ -154,7 +159,7 @@ class FrameDecoder:
             if size - start < _HEADER:
                 break
             length = buf[start + 2]
-            if length > self.max_payload:
+            if length > max_payload:
                 self.bad_length += 1
                 self.skipped_bytes += 1
                 pos = start + 1
@@ -167,14 +172,15 @@ class FrameDecoder:
                 self.skipped_bytes += 1
                 pos = start + 1
                 continue
-            (received_crc,) = FRAME_CRC.unpack_from(buf, end - FRAME_CRC.size)
-            if frame_crc(buf[start + 2:end - FRAME_CRC.size]) != received_crc:
+            body_end = end - _CRC_SIZE
+            (received_crc,) = FRAME_CRC.unpack_from(buf, body_end)
+            if frame_crc(buf[start + 2:body_end]) != received_crc:
                 self.corrupt += 1
                 self.skipped_bytes += 1
                 pos = start + 1
                 continue
             _, _, seq = FRAME_HEADER.unpack_from(buf, start)
-            frames.append(Frame(seq, bytes(buf[start + _HEADER:end - FRAME_CRC.size])))
+            frames.append(Frame(seq, bytes(buf[start + _HEADER:body_end])))
             self.sequence.update(seq)
             self.frames += 1
             self.frame_bytes += end - start
