@@ -46,6 +46,7 @@ RATES_BPS = {250_000: 0x20, 1_000_000: 0x00, 2_000_000: 0x08}   # RF_SETUP RF_DR
 POWERS_DBM = {-18: 0x00, -12: 0x02, -6: 0x04, 0: 0x06}          # RF_SETUP RF_PWR
 MAX_PAYLOAD = 32
 PIPES = 6
+_BYTE = tuple(bytes((value,)) for value in range(256))  # one-byte frames without building them
 
 
 class NRF24L01Error(Exception):
@@ -156,7 +157,7 @@ class NRF24L01Driver:
     # -- low level --------------------------------------------------------------------------------
     def command(self, cmd: int, data: bytes = b"") -> tuple[int, bytes]:
         """One SPI frame: returns STATUS (shifted out with the command) and the data bytes."""
-        reply = self.spi.transfer(bytes((cmd,)) + data)
+        reply = self.spi.transfer((_BYTE[cmd] if 0 <= cmd <= 0xFF else bytes((cmd,))) + data)
         return reply[0], reply[1:]
 
     def read_register(self, register: int, length: int = 1) -> bytes:
@@ -164,7 +165,10 @@ class NRF24L01Driver:
 
     def write_register(self, register: int, data: bytes | int) -> int:
         """Write ``data`` (an int is one byte); returns STATUS."""
-        payload = bytes((data,)) if isinstance(data, int) else bytes(data)
+        if isinstance(data, int):
+            payload = _BYTE[data] if 0 <= data <= 0xFF else bytes((data,))
+        else:
+            payload = bytes(data)
         return self.command(_W_REGISTER | register, payload)[0]
 
     def status(self) -> int:

@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 _IDLE, _READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD, _ACTIVATE, _IGNORE, _WIDTH = range(8)
 _READ_KINDS = (_READ, _READ_PAYLOAD, _WIDTH)
 _ZEROS = bytes(64)
+_ZEROS_LEN = len(_ZEROS)
 _BYTES = tuple(bytes((value,)) for value in range(256))
 
 
@@ -49,17 +50,18 @@ _KIND_OF = tuple(_kind(cmd) for cmd in range(256))
 
 
 def _zeros(n: int) -> bytes:
-    return _ZEROS[:n] if n <= 64 else bytes(n)
+    return _ZEROS[:n] if n <= _ZEROS_LEN else bytes(n)
 
 
 class NRF24L01Port:
     """What the SPI bus talks to: ``bus.attach(cs, radio.port, mode=0)``."""
 
     __slots__ = ("_cmd", "_fast_reported", "_kind", "_min_byte_ps", "_out", "_pending", "_pos",
-                 "_reg", "_wbuf", "_x_bytes", "_x_start", "chip")
+                 "_reg", "_values", "_wbuf", "_x_bytes", "_x_start", "chip")
 
     def __init__(self, chip: NRF24L01) -> None:
         self.chip = chip
+        self._values = chip.regs.values  # the register file's own list, never replaced
         self._min_byte_ps = 8 * 10**12 // chip.spi_max_hz
         self._fast_reported = False
         self._kind = _IDLE
@@ -90,7 +92,7 @@ class NRF24L01Port:
         if not n:
             return b""
         if self._kind == _IDLE:
-            status = _BYTES[self.chip.regs.values[r.STATUS]]
+            status = _BYTES[self._values[r.STATUS]]
             self._begin(data[0])
             if n == 1:
                 return status
@@ -98,21 +100,22 @@ class NRF24L01Port:
         return self._data(data)
 
     def spi_deselect(self) -> None:
-        chip = self.chip
         start = self._x_start
         if start is not None:
-            now = chip.clock.now_ns
+            now = self.chip.clock.now_ns
             if (now - start) * 1000 + 1000 < self._x_bytes * self._min_byte_ps:
                 self._too_fast(now)
             self._x_start = None
         if self._pending is not None:
             self._apply()
         kind = self._kind
+        if kind == _IDLE:
+            return
         self._kind = _IDLE
         if kind == _WRITE_PAYLOAD:
-            chip.load_payload(self._cmd, bytes(self._wbuf))
+            self.chip.load_payload(self._cmd, bytes(self._wbuf))
         elif kind == _READ_PAYLOAD and self._pos:
-            chip.pop_rx_payload()
+            self.chip.pop_rx_payload()
 
     # -- commands ---------------------------------------------------------------------------------
     def _begin(self, cmd: int) -> None:
@@ -132,11 +135,11 @@ class NRF24L01Port:
             self._out = _BYTES[chip.rx_payload_width()]
         elif kind == _IGNORE:
             if cmd == r.FLUSH_TX:
-                self._pending = (chip.flush_tx,)
+                self._pending = (chip.flush_tx, ())
             elif cmd == r.FLUSH_RX:
-                self._pending = (chip.flush_rx,)
+                self._pending = (chip.flush_rx, ())
             elif cmd == r.REUSE_TX_PL:
-                self._pending = (chip.reuse_tx_payload,)
+                self._pending = (chip.reuse_tx_payload, ())
             elif cmd != r.NOP:
                 chip.report(f"unknown SPI command 0x{cmd:02X} treated as NOP")
 
@@ -149,16 +152,16 @@ class NRF24L01Port:
             out = self._out[pos:pos + n]
             return out + _zeros(n - len(out)) if len(out) < n else out
         if kind == _WRITE_REG:
-            self._pending = (self.chip.write_register_bytes, self._reg, pos, data)
+            self._pending = (self.chip.write_register_bytes, (self._reg, pos, data))
         elif kind == _WRITE_PAYLOAD:
             self._wbuf += data
         elif kind == _ACTIVATE and pos == 0:
-            self._pending = (self.chip.activate, data[0])
-        return _zeros(n)
+            self._pending = (self.chip.activate, (data[0],))
+        return _ZEROS[:n] if n <= _ZEROS_LEN else bytes(n)
 
     def _apply(self) -> None:
         """Carry out what the previous exchange clocked in (its last bit has arrived now)."""
-        action, *args = self._pending
+        action, args = self._pending
         self._pending = None
         action(*args)
 
