@@ -47,6 +47,11 @@ POWERS_DBM = {-18: 0x00, -12: 0x02, -6: 0x04, 0: 0x06}          # RF_SETUP RF_PW
 MAX_PAYLOAD = 32
 PIPES = 6
 _BYTE = tuple(bytes((value,)) for value in range(256))  # one-byte frames without building them
+# the frames of the per-packet commands, made once: W_REGISTER STATUS with each flag byte,
+# R_REGISTER OBSERVE_TX, and R_RX_PAYLOAD with 0..32 dummy bytes
+_WRITE_STATUS = tuple(bytes((_W_REGISTER | _STATUS, value)) for value in range(256))
+_READ_OBSERVE_TX = bytes((_R_REGISTER | _OBSERVE_TX, 0xFF))
+_READ_PAYLOAD = tuple(bytes((_R_RX_PAYLOAD,)) + b"\xff" * n for n in range(MAX_PAYLOAD + 1))
 
 
 class NRF24L01Error(Exception):
@@ -356,9 +361,9 @@ class NRF24L01Driver:
             raise NRF24L01Error("no_ack needs FEATURE.EN_DYN_ACK, which this part did not unlock")
         if self._listening:
             self.stop_listening()
-        clock, delay = self.clock, self.delay
+        clock, delay, transfer = self.clock, self.delay, self.spi.transfer
         start = clock.monotonic_ns()
-        status = self.command(_W_TX_PAYLOAD_NOACK if no_ack else _W_TX_PAYLOAD, data)[0]
+        status = transfer(_BYTE[_W_TX_PAYLOAD_NOACK if no_ack else _W_TX_PAYLOAD] + data)[0]
         if status & (_TX_FULL | _MAX_RT):  # leftovers of someone else's failure: start clean
             self.write_register(_STATUS, _TX_DS | _MAX_RT)
             self.command(_FLUSH_TX)
@@ -372,19 +377,20 @@ class NRF24L01Driver:
         irq = self.irq
         while True:
             if irq is None or not irq.value:
-                status, observe = self.command(_R_REGISTER | _OBSERVE_TX, b"\xff")
+                reply = transfer(_READ_OBSERVE_TX)
+                status = reply[0]
                 if status & (_TX_DS | _MAX_RT):
                     break
             if clock.monotonic_ns() >= deadline:
                 return self._give_up(start)
             delay.delay_us(self.poll_us)
-        retransmits = observe[0] & 0x0F
+        retransmits = reply[1] & 0x0F
         ack_payload = None
         clear = _TX_DS | _MAX_RT
         if status & _TX_DS and status & _RX_DR:
             ack_payload = self._read_payload()
             clear |= _RX_DR
-        self.write_register(_STATUS, clear)
+        transfer(_WRITE_STATUS[clear])
         lost = bool(status & _MAX_RT)
         if lost:
             self.command(_FLUSH_TX)
@@ -455,7 +461,7 @@ class NRF24L01Driver:
             return None  # IRQ high, and the RX FIFO was empty at the last look
         # one frame clears RX_DR and shows STATUS as it was (RF24's whatHappened, §6.3); a
         # payload that lands after it sets RX_DR again, so nothing is missed
-        status = self.write_register(_STATUS, _RX_DR)
+        status = self.spi.transfer(_WRITE_STATUS[_RX_DR])[0]
         pipe = status >> 1 & 7
         if pipe == _RX_P_NO_EMPTY:
             self._rx_more = False
@@ -469,7 +475,7 @@ class NRF24L01Driver:
                 return None
         else:
             width = self._pipe_width[pipe]
-        payload = self.command(_R_RX_PAYLOAD, b"\xff" * width)[1]
+        payload = self.spi.transfer(_READ_PAYLOAD[width])[1:]
         self._rx_more = True  # more may be queued: the next call looks
         return pipe, payload
 
