@@ -351,26 +351,30 @@ class RadioChannel:
 
     def _deliver(self, node: _Node, arrival: _Arrival) -> None:
         packet = arrival.packet
+        model = self._model
         forget_ns = self.clock.now_ns - self._longest_ns
         node.arrivals = [a for a in node.arrivals if a.packet.end_ns > forget_ns]
-        errors = self._errors.get((arrival.sender.index, node.index))
+        link = (arrival.sender.index, node.index)
+        errors = self._errors.get(link)
         if errors is None:
-            errors = self._draws(_ERRORS, arrival.sender.index, node.index)
-            self._errors[(arrival.sender.index, node.index)] = errors
+            errors = self._errors[link] = self._draws(_ERRORS, *link)
         total = 8 * len(packet.bits)
         nbits = packet.nbits
+        rate = packet.data_rate_bps
+        start_ns = packet.start_ns
+        end_ns = start_ns + packet.duration_ns
         mask = noise_error_mask(errors, nbits, total,
-                                self.model.bit_error_rate(arrival.power_dbm, packet.data_rate_bps))
-        spans = self._occupancy_of(node, packet.rf_channel).busy_spans(
-            packet.start_ns, packet.end_ns, forget_ns)
+                                model.bit_error_rate(arrival.power_dbm, rate))
+        spans = self._occupancy_of(node, packet.rf_channel).busy_spans(start_ns, end_ns,
+                                                                       forget_ns)
         if spans:
             self.stats.interference_hits += 1
-        capture_db = self.model.capture_ratio_db[packet.data_rate_bps]
+        capture_db = model.capture_ratio_db[rate]
         collided = False
         for other in node.arrivals:
             rival = other.packet
             if (other is arrival or rival.rf_channel != packet.rf_channel
-                    or rival.end_ns <= packet.start_ns or rival.start_ns >= packet.end_ns):
+                    or rival.end_ns <= start_ns or rival.start_ns >= end_ns):
                 continue
             if arrival.power_dbm - other.power_dbm < capture_db:
                 spans.append((rival.start_ns, rival.end_ns))
@@ -380,10 +384,11 @@ class RadioChannel:
         if self.faults is not None:
             for fault in self.faults:
                 fault.corrupt_spans(packet, node.radio, node.index, spans)
-        bit_ns = 1e9 / packet.data_rate_bps
-        for span_start, span_end in spans:
-            mask = randomise_span(mask, errors, packet.start_ns + packet.preamble_bits * bit_ns,
-                                  bit_ns, nbits, total, span_start, span_end)
+        if spans:
+            bit_ns = 1e9 / rate
+            for span_start, span_end in spans:
+                mask = randomise_span(mask, errors, start_ns + packet.preamble_bits * bit_ns,
+                                      bit_ns, nbits, total, span_start, span_end)
         self.stats.deliveries += 1
         bits = packet.bits
         if mask:
