@@ -288,8 +288,8 @@ class NRF24L01(RegisterChip):
 
     def write_register_bytes(self, addr: int, offset: int, data: bytes) -> None:
         """W_REGISTER data bytes ``offset``.. of one frame (LSByte first)."""
-        if addr == r.STATUS and offset == 0 and len(data) == 1 and not data[0] & 0x80:
-            self._values[r.STATUS] &= ~(data[0] & r.STATUS_FLAGS)  # the W1C flags (§2.9)
+        if addr == STATUS and offset == 0 and len(data) == 1 and not data[0] & 0x80:
+            self._values[STATUS] &= ~(data[0] & STATUS_FLAGS)  # the W1C flags (§2.9)
             self._refresh()
             return
         reg = self.register_map.by_addr[addr]
@@ -483,12 +483,11 @@ class NRF24L01(RegisterChip):
 
     def load_payload(self, cmd: int, data: bytes) -> None:
         """A payload write ended (CSN rose): W_TX_PAYLOAD, W_TX_PAYLOAD_NOACK or W_ACK_PAYLOAD."""
-        what = f"payload write 0x{cmd:02X}"
         if not data:
-            self.report(f"{what} without data bytes ignored")
+            self.report(f"payload write 0x{cmd:02X} without data bytes ignored")
             return
         if len(data) > MAX_PAYLOAD:
-            self.report(f"{what} of {len(data)} bytes: only the first 32 kept")
+            self.report(f"payload write 0x{cmd:02X} of {len(data)} bytes: only the first 32 kept")
             data = data[:MAX_PAYLOAD]
         cfg = self._config()
         pipe = None
@@ -507,7 +506,7 @@ class NRF24L01(RegisterChip):
                 self.report("W_ACK_PAYLOAD ignored: FEATURE.EN_ACK_PAY is 0")
                 return
         if len(self._tx_fifo) >= r.FIFO_DEPTH:
-            self.report(f"{what} with the TX FIFO full discarded")
+            self.report(f"payload write 0x{cmd:02X} with the TX FIFO full discarded")
             return
         self._tx_fifo.append(TxEntry(data, no_ack, pipe))
         if pipe is None:
