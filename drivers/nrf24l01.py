@@ -19,6 +19,7 @@ References to sections are to the register reference (nrf24l01.md).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import NamedTuple
 
 from .hal import Clock, Delay, GPIOLine, SPIDevice
 
@@ -71,9 +72,8 @@ class RadioConfigError(ValueError):
         super().__init__(f"{argument}={value!r} is not allowed: {allowed}")
 
 
-@dataclass(frozen=True)
-class TxResult:
-    """What became of one packet.
+class TxResult(NamedTuple):
+    """What became of one packet (immutable; a named tuple, one is made per packet).
 
     ``ok``: TX_DS (acknowledged, or sent when no ACK was asked for); ``lost``: MAX_RT after
     ``retransmits`` retries (the payload was flushed); ``timed_out``: neither flag came before the

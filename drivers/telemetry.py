@@ -29,8 +29,8 @@ from __future__ import annotations
 
 import binascii
 import struct
-from dataclasses import dataclass
 from enum import IntFlag
+from typing import NamedTuple
 
 
 class Status(IntFlag):
@@ -54,9 +54,9 @@ SEQ_MODULUS = 1 << 16
 _NUMBER = (int, float)
 
 
-@dataclass(frozen=True, slots=True)
-class Telemetry:
-    """One decoded telemetry payload; angles in degrees."""
+class Telemetry(NamedTuple):
+    """One decoded telemetry payload; angles in degrees (immutable: a named tuple, one is made
+    per packet)."""
 
     seq: int
     pitch_deg: float

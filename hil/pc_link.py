@@ -20,8 +20,7 @@ import os
 import termios
 import tty
 from collections.abc import Iterator
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 from drivers.telemetry import (
     FRAME_CRC,
@@ -43,9 +42,9 @@ _FIRST_SYNC = FRAME_SYNC[0]
 _BYTES_LIKE = (bytes, bytearray, memoryview)
 
 
-@dataclass(frozen=True, slots=True)
-class Frame:
-    """One good UART frame: the ground station's frame number and the payload it carried."""
+class Frame(NamedTuple):
+    """One good UART frame: the ground station's frame number and the payload it carried
+    (immutable: a named tuple, one is made per frame)."""
 
     seq: int
     payload: bytes
