@@ -40,6 +40,8 @@ class _Slot:
     mode: int
     lsb_first: bool
     mismatch_reported: bool = False
+    # the bus's mode and bit order are the device's own (set by SPIBus whenever either changes)
+    direct: bool = False
 
 
 def _sampling_edge(mode: int) -> int:
@@ -81,8 +83,23 @@ class SPIBus:
 
     def set_mode(self, mode: int, lsb_first: bool = False) -> None:
         check_choice("mode", mode, (0, 1, 2, 3))
-        self.mode = mode
-        self.lsb_first = bool(lsb_first)
+        self._mode = mode
+        self._lsb_first = bool(lsb_first)
+        for slot in self._slots.values():
+            self._mark_direct(slot)
+
+    @property
+    def mode(self) -> int:
+        """The master's clock mode (0-3); :meth:`set_mode` changes it."""
+        return self._mode
+
+    @property
+    def lsb_first(self) -> bool:
+        """The master's bit order; :meth:`set_mode` changes it."""
+        return self._lsb_first
+
+    def _mark_direct(self, slot: _Slot) -> None:
+        slot.direct = slot.mode == self.mode and slot.lsb_first == self.lsb_first
 
     def attach(self, cs: int, device: SPITarget, mode: int = 0, lsb_first: bool = False) -> None:
         """Wire ``device`` to chip select ``cs``; ``mode`` and bit order are what it expects."""
@@ -91,7 +108,8 @@ class SPIBus:
         if cs in self._slots:
             raise ConfigError("cs", cs, f"a free chip select on {self.name}")
         check_choice("mode", mode, (0, 1, 2, 3))
-        self._slots[cs] = _Slot(device, mode, lsb_first)
+        slot = self._slots[cs] = _Slot(device, mode, lsb_first)
+        self._mark_direct(slot)
 
     def attached(self, cs: int) -> SPITarget:
         """The device wired to chip select ``cs``."""
@@ -167,19 +185,19 @@ class SPIBus:
         stepping ``now_ns`` while it ends before the clock's horizon, as ``advance`` would.
         """
         slot = self._slots.get(cs)
-        if slot is None or self._selected is not None or self.cs_setup_ns \
-                or self.log is not None or slot.mode != self.mode \
-                or slot.lsb_first != self.lsb_first:
+        if slot is None or not slot.direct or self._selected is not None or self.cs_setup_ns \
+                or self.log is not None:
             self.select(cs)
             try:
                 return self.exchange(data)
             finally:
                 self.deselect()
+        device = slot.device
         self._selected = cs
-        slot.device.spi_select()
+        device.spi_select()
         try:
             mosi = bytes(data)
-            miso = bytes(slot.device.spi_exchange(mosi))
+            miso = bytes(device.spi_exchange(mosi))
             ps = self._carry_ps + len(mosi) * self._byte_ps
             self._carry_ps = ps % 1000
             clock = self.clock
@@ -191,7 +209,7 @@ class SPIBus:
             return miso
         finally:
             self._selected = None
-            slot.device.spi_deselect()
+            device.spi_deselect()
 
     def exchange_unselected(self, data: bytes) -> bytes:
         """Clock ``data`` out without touching chip select (spidev's ``no_cs``).

@@ -45,6 +45,22 @@ def test_mode_mismatch_shifts_the_stream_one_bit_and_is_reported():
     assert any("mode 1" in m for m in bus.misuse.messages())
 
 
+def test_a_mode_change_after_wiring_reaches_every_frame():
+    # transfer's fast path is taken only while the bus's mode and bit order are the device's;
+    # set_mode re-marks the wired devices, so a later change still shifts the stream
+    _, bus, dev = spi_bus(mode=0, device_mode=0)
+    bus.transfer(0, b"\x80\x01")
+    bus.set_mode(1)
+    bus.transfer(0, b"\x80\x01")
+    bus.set_mode(0, lsb_first=True)
+    bus.transfer(0, b"\x01")
+    bus.set_mode(0)
+    bus.transfer(0, b"\x01")
+    assert dev.frames == [b"\x80\x01", b"\x40\x00", b"\x80", b"\x01"]
+    with pytest.raises(AttributeError):
+        bus.mode = 2  # only set_mode changes it
+
+
 def test_modes_sampling_on_the_same_edge_interoperate():
     _, bus, dev = spi_bus(mode=0, device_mode=3)
     bus.transfer(0, b"\x5a")
