@@ -397,6 +397,8 @@ class NRF24L01(RegisterChip):
         self._settings = None
 
     def _config(self) -> _Settings:
+        """The settings the registers imply: kept in ``_settings`` until a register write
+        clears it (per-packet paths read ``self._settings or self._config()``)."""
         s = self._settings
         if s is not None:
             return s
@@ -641,7 +643,7 @@ class NRF24L01(RegisterChip):
         self._timer = self.clock.schedule_at(at_ns, self._air_start)
 
     def _air_start(self) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         entry = self._tx_entry
         payload = entry.payload
         pcf = None
@@ -749,7 +751,7 @@ class NRF24L01(RegisterChip):
         self._phase = _STANDBY_I
 
     def _receive(self, packet: AirPacket, bits: bytes, rx_power_dbm: float) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         if packet.rf_channel != cfg.channel:
             return
         cut = self._cut_at(packet)

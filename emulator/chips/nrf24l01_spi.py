@@ -106,8 +106,10 @@ class NRF24L01Port:
             if (now - start) * 1000 + 1000 < self._x_bytes * self._min_byte_ps:
                 self._too_fast(now)
             self._x_start = None
-        if self._pending is not None:
-            self._apply()
+        pending = self._pending
+        if pending is not None:  # what _apply does, in line: most frames end here
+            self._pending = None
+            pending[0](*pending[1])
         kind = self._kind
         if kind == _IDLE:
             return
