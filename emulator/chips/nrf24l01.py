@@ -491,7 +491,7 @@ class NRF24L01(RegisterChip):
         if len(data) > MAX_PAYLOAD:
             self.report(f"payload write 0x{cmd:02X} of {len(data)} bytes: only the first 32 kept")
             data = data[:MAX_PAYLOAD]
-        cfg = self._config()
+        cfg = self._settings or self._config()
         pipe = None
         no_ack = False
         if cmd == r.W_TX_PAYLOAD_NOACK:
