@@ -183,6 +183,7 @@ class _Node:
 # Sub-stream keys under the channel's SeedSequence: fading per pair, bit errors per direction,
 # foreign occupancy per receiver and RF channel.
 _FADING, _ERRORS, _OCCUPANCY = 0, 1, 2
+_MEAN_POWER_ENTRIES = 256  # mean powers kept (a few per link unless a fault moves the radios)
 
 
 class RadioChannel:
@@ -227,11 +228,15 @@ class RadioChannel:
 
     def _mean_rx_power_dbm(self, tx_power_dbm: float, distance_m: float, rf_channel: int) -> float:
         """The model's mean received power, computed once per (power, distance, RF channel): a
-        pure function of those and the model, which is all the key and the cache hold."""
+        pure function of those and the model, which is all the key and the cache hold. A fault
+        may move a pair every packet, so the cache starts over when it is full."""
         key = (tx_power_dbm, distance_m, rf_channel)
-        power = self._mean_power.get(key)
+        cache = self._mean_power
+        power = cache.get(key)
         if power is None:
-            power = self._mean_power[key] = self._model.mean_rx_power_dbm(*key)
+            if len(cache) >= _MEAN_POWER_ENTRIES:
+                cache.clear()
+            power = cache[key] = self._model.mean_rx_power_dbm(*key)
         return power
 
     @property
