@@ -79,7 +79,7 @@ class Pin:
         """Call ``callback(pin, level)`` on every ``edge`` ('rising', 'falling', 'both')."""
         check_choice("edge", edge, EDGES)
         self._callbacks.append((edge, callback))
-        self._sort_callbacks()
+        self._group_callbacks()
         for hook in tuple(self._listen_hooks):
             hook()
         return callback
@@ -91,9 +91,9 @@ class Pin:
 
     def remove_callback(self, callback: EdgeCallback) -> None:
         self._callbacks = [(e, c) for e, c in self._callbacks if c is not callback]
-        self._sort_callbacks()
+        self._group_callbacks()
 
-    def _sort_callbacks(self) -> None:
+    def _group_callbacks(self) -> None:
         callbacks = self._callbacks
         self._by_edge = (tuple(c for e, c in callbacks if e != "rising"),
                          tuple(c for e, c in callbacks if e != "falling"))
