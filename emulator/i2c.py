@@ -81,6 +81,19 @@ class I2CTarget(Protocol):
         """The transaction ended (STOP, or a repeated START to another message)."""
 
 
+class RegisterReadTarget(I2CTarget, Protocol):
+    """A device that also takes a whole one-byte-pointer register read in one call (the fast
+    path of :meth:`I2CBus.write_read`)."""
+
+    def i2c_read_register(self, pointer: int, length: int, clock: VirtualClock,
+                          read_ns: int) -> bytes | None:
+        """What ``i2c_start(False)``, ``i2c_write`` of the pointer byte alone, ``i2c_start(True)``,
+        ``i2c_read(length)`` and ``i2c_stop()`` do, for a transaction in which no clock event
+        falls due. Called at the instant the address is ACKed; the device sets
+        ``clock.now_ns`` to ``read_ns``, Sr's address ACK, before it reads. Returns the bytes
+        read, or None when the address is NACKed (and then does nothing else)."""
+
+
 @dataclass(frozen=True)
 class I2CTiming:
     """Durations of the phases of an IIC transaction, in integer picoseconds.
@@ -194,7 +207,7 @@ class I2CBus:
                  name: str = "i2c") -> None:
         self.clock = clock
         self.name = name
-        self._write_read_spans: dict[int, tuple[int, int, int]] = {}
+        self._register_read_spans: dict[int, tuple[int, int, int, int]] = {}
         self.timing = timing or I2CTiming.hardware(100_000)
         self.devices: dict[int, I2CTarget] = {}
         self.log: list[I2CTransaction] | None = None
@@ -226,7 +239,7 @@ class I2CBus:
     @timing.setter
     def timing(self, timing: I2CTiming) -> None:
         self._timing = timing
-        self._write_read_spans = {}
+        self._register_read_spans = {}
 
     def set_timing(self, timing: I2CTiming) -> None:
         self.timing = timing
@@ -418,68 +431,59 @@ class I2CBus:
     def write_read(self, address: int, data: bytes, length: int) -> bytes:
         """START, address+W, ``data``, repeated START, address+R, ``length`` bytes, STOP.
 
-        The firmware's register read (one pointer byte, then the data), so that shape has a
-        fast path with the semantics, results and duration of :meth:`transfer` (which handles
-        logging, longer writes and every unusual case). Its device calls come at three
-        instants: address+W at the start, the pointer once it is clocked in, and Sr's address,
-        the read and STOP after Sr and the address byte (when :meth:`transfer` reads too). The
-        spans between them (START, address and pointer; Sr and address; the data read and
-        STOP) come precomputed per read length, and each is spent by stepping ``now_ns``
-        while it ends before the clock's horizon (nothing falls due: what
-        :meth:`VirtualClock.advance` would do), else by advancing the clock.
+        The firmware's register read (one pointer byte, then the data) has a fast path when
+        the device speaks :class:`RegisterReadTarget` (a register chip's port), nothing is
+        logged, no fault is installed and no clock event falls due before the transaction
+        ends: then nothing outside the device can change between the transaction's instants,
+        and the device takes the whole read in one call, made at the instant :meth:`transfer`
+        ACKs the address, reading at the instant :meth:`transfer` reads (the spans to both
+        and to the end come precomputed per read length). Its results, duration, device
+        state and misuse reports are those of :meth:`transfer`, which takes every other case;
+        only STOP reaches the device with the read rather than after the data bytes. A NACKed
+        address ends the transaction as :meth:`transfer` ends it.
         """
         device = self.devices.get(address)
-        if device is None or self.log is not None or self.faults is not None \
+        try:
+            read_register = device.i2c_read_register  # type: ignore[union-attr]
+        except AttributeError:  # no device there, or one without the register-read protocol
+            read_register = None
+        if read_register is None or self.log is not None or self.faults is not None \
                 or len(data) != 1 or length <= 0:
             return self.transfer(((address, data), (address, length)))[0]
-        if not device.i2c_start(False):
-            return self.transfer(((address, data), (address, length)))[0]
-        spans = self._write_read_spans.get(length)
+        spans = self._register_read_spans.get(length)
         if spans is None:
-            spans = self._write_read_spans[length] = self._spans_of(length)
-        write_ps, restart_ps, read_ps = spans
+            spans = self._register_read_spans[length] = self._register_read_spans_of(length)
+        address_ps, read_ps, end_ps, stop_ps = spans
         clock = self.clock
-        ps = self._carry_ps + write_ps
-        t = clock.now_ns + ps // 1000
-        if t < clock.horizon_ns:
-            clock.now_ns = t
-        else:
-            clock.advance_to(t)
-        if not device.i2c_write(data):  # the pointer byte NACKed
-            ns, self._carry_ps = divmod(ps % 1000 + self.timing.stop_ps, 1000)
-            device.i2c_stop()
-            clock.advance(ns)
-            self.transactions += 1
-            raise NackError(address, "data byte 0")
-        ps = ps % 1000 + restart_ps
-        t = clock.now_ns + ps // 1000
-        if t < clock.horizon_ns:
-            clock.now_ns = t
-        else:
-            clock.advance_to(t)
-        if not device.i2c_start(True):
-            device.i2c_stop()
-            ns, self._carry_ps = divmod(ps % 1000 + self.timing.stop_ps, 1000)
-            clock.advance(ns)
-            self.transactions += 1
-            raise NackError(address, "address")
-        result = bytes(device.i2c_read(length))
-        device.i2c_stop()
-        ps = ps % 1000 + read_ps
-        self._carry_ps = ps % 1000
-        t = clock.now_ns + ps // 1000
-        if t < clock.horizon_ns:
-            clock.now_ns = t
-        else:
-            clock.advance_to(t)
+        start_ns = clock.now_ns
+        carry = self._carry_ps
+        end_ns = start_ns + (carry + end_ps) // 1000
+        if end_ns >= clock.horizon_ns:  # an event falls due inside (or time follows the wall)
+            return self.transfer(((address, data), (address, length)))[0]
+        self._addressed = address
+        clock.now_ns = start_ns + (carry + address_ps) // 1000
+        result = read_register(data[0], length, clock, start_ns + (carry + read_ps) // 1000)
         self.transactions += 1
+        if result is None:  # the address NACKed: STOP follows it
+            ps = carry + address_ps + stop_ps
+            self._carry_ps = ps % 1000
+            clock.advance_to(start_ns + ps // 1000)
+            raise NackError(address, "address")
+        self._carry_ps = (carry + end_ps) % 1000
+        if end_ns < clock.horizon_ns:  # (the read may have scheduled an event)
+            clock.now_ns = end_ns
+        else:
+            clock.advance_to(end_ns)
         return result
 
-    def _spans_of(self, length: int) -> tuple[int, int, int]:
-        """The three spans of a pointer write then a ``length``-byte read, in ps."""
+    def _register_read_spans_of(self, length: int) -> tuple[int, int, int, int]:
+        """A pointer write then a ``length``-byte read, in ps from its START: to the ACK of the
+        address, to the ACK of Sr's address (where :meth:`transfer` reads), to the end; and
+        the STOP."""
         t = self.timing
-        return (t.start_ps + 2 * t.write_byte_ps, t.restart_ps + t.write_byte_ps,
-                length * t.read_byte_ps + t.stop_ps)
+        address_ps = t.start_ps + t.write_byte_ps
+        read_ps = address_ps + t.write_byte_ps + t.restart_ps + t.write_byte_ps
+        return address_ps, read_ps, read_ps + length * t.read_byte_ps + t.stop_ps, t.stop_ps
 
     def quick(self, address: int, read: bool = False) -> bool:
         """Zero-length transfer (SMBus quick command, used to probe): True if ACKed."""

@@ -30,6 +30,7 @@ from ..regmap import RegisterFile, RegisterMap
 
 Vector = tuple[float, float, float]
 InputSource = Callable[[int], Vector]
+ONE_BYTE = tuple(bytes((value,)) for value in range(256))  # a one-register read's result, made once
 
 
 @dataclass(frozen=True)
@@ -165,7 +166,7 @@ class RegisterChip:
         """Read ``length`` bytes from ``addr`` on; return them and the pointer afterwards."""
         self.sync()
         if length == 1:  # one register (a per-register read): the loop below, unrolled
-            return bytes((self.regs.read(addr),)), self.next_address(addr, increment)
+            return ONE_BYTE[self.regs.read(addr)], self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
         nxt = self.next_address
@@ -188,11 +189,16 @@ class RegisterChip:
 
     # -- IIC addressing -------------------------------------------------------------------------
     def i2c_subaddress(self, byte: int) -> tuple[int, bool]:
-        """Decode the sub-address byte into (register pointer, auto-increment)."""
+        """Decode the sub-address byte into (register pointer, auto-increment).
+
+        A function of the byte alone (the IIC port tabulates it for all 256 values)."""
         return byte, True
 
     def i2c_acknowledges(self) -> bool:
-        """Whether the chip ACKs its address now (a chip that stopped answering does not)."""
+        """Whether the chip ACKs its address now (a chip that stopped answering does not).
+
+        Time alone may only turn a NACK into an ACK (a chip that has finished powering up);
+        any other change comes from a clock event or an access."""
         return self.responding
 
     def three_wire(self) -> bool:
@@ -248,9 +254,15 @@ def _zero(_t: int) -> Vector:
 
 
 class I2CRegisterPort:
-    """IIC front end of a register chip: the first written byte sets the register pointer."""
+    """IIC front end of a register chip: the first written byte sets the register pointer.
 
-    __slots__ = ("_expect_pointer", "address", "chip", "increment", "pointer")
+    Besides the per-phase calls of :class:`~emulator.i2c.I2CTarget` it takes the one-byte
+    pointer read in one call (:class:`~emulator.i2c.RegisterReadTarget`), which is how the
+    firmware reads registers. The chip's sub-address decoding is a function of the byte alone,
+    so the port decodes every byte value once, here.
+    """
+
+    __slots__ = ("_expect_pointer", "_subaddresses", "address", "chip", "increment", "pointer")
 
     def __init__(self, chip: RegisterChip, address: int) -> None:
         self.chip = chip
@@ -258,6 +270,7 @@ class I2CRegisterPort:
         self.pointer = 0
         self.increment = True
         self._expect_pointer = False
+        self._subaddresses = tuple(chip.i2c_subaddress(byte) for byte in range(256))
 
     def i2c_start(self, read: bool) -> bool:
         if not self.chip.i2c_acknowledges():
@@ -269,7 +282,7 @@ class I2CRegisterPort:
         chip = self.chip
         if self._expect_pointer:
             self._expect_pointer = False
-            self.pointer, self.increment = chip.i2c_subaddress(data[0])
+            self.pointer, self.increment = self._subaddresses[data[0]]
             if len(data) == 1:  # the pointer alone (a register read follows)
                 return 1
             acked, self.pointer = chip.write_block(self.pointer, data[1:], self.increment)
@@ -283,6 +296,25 @@ class I2CRegisterPort:
 
     def i2c_stop(self) -> None:
         self.chip.end_access()
+
+    # -- the register read in one call (I2CBus.write_read) ----------------------------------------
+    def i2c_read_register(self, pointer: int, length: int, clock: VirtualClock,
+                          read_ns: int) -> bytes | None:
+        """A whole one-byte-pointer register read in a transaction in which no clock event
+        falls due (:class:`~emulator.i2c.RegisterReadTarget`): the address ACK now, the pointer,
+        then at ``read_ns`` the read and STOP. Sr's address needs no second ACK: with no event
+        between the two addresses the chip is as it was, and time alone only ever turns a NACK
+        into an ACK (:meth:`RegisterChip.i2c_acknowledges`)."""
+        chip = self.chip
+        if not chip.i2c_acknowledges():
+            return None
+        self._expect_pointer = False
+        register, increment = self._subaddresses[pointer]
+        self.increment = increment
+        clock.now_ns = read_ns
+        data, self.pointer = chip.read_block(register, length, increment)
+        chip.end_access()
+        return data
 
 
 class SPIRegisterPort:

@@ -1,0 +1,185 @@
+"""The one-call register read of ``I2CBus.write_read`` is the general transaction's result.
+
+With nothing logged, no fault installed and no clock event due before the transaction ends, a
+register port takes a pointer read in one call (``I2CRegisterPort.i2c_read_register``); every
+other case goes through ``I2CBus.transfer``. Logging sends every transaction through
+``transfer``, so a rig with its bus log on is the general path's reference. Both must give the
+same bytes and errors, the same chip state, the same virtual times and the same misuse reports,
+also across clock events, chips that stop answering and the HMC5883L's power-up NACKs.
+"""
+
+from __future__ import annotations
+
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+
+from emulator.chips.base import I2CRegisterPort, RegisterChip
+from emulator.clock import VirtualClock
+from emulator.errors import NackError
+from emulator.i2c import I2CBus, I2CTiming
+from emulator.motion import turntable
+from emulator.regmap import Access, Register, RegisterMap
+from emulator.rigs import paper_rig
+
+CHIPS = {0x53: "adxl345", 0x69: "l3g4200d", 0x1E: "hmc5883l"}
+# register writes that set the chips measuring, and some that move their schedules (ADXL345
+# BW_RATE and POWER_CTL, L3G4200D CTRL_REG1, CTRL_REG4 (BDU) and CTRL_REG5 (FIFO), HMC5883L
+# CRA and MR)
+WRITES = [(0x53, 0x2C, 0x0C), (0x53, 0x2D, 0x08), (0x53, 0x2C, 0x0F), (0x53, 0x2D, 0x00),
+          (0x69, 0x20, 0x8F), (0x69, 0x20, 0x0F), (0x69, 0x23, 0x80), (0x69, 0x24, 0x40),
+          (0x69, 0x2E, 0x40), (0x1E, 0x00, 0x18), (0x1E, 0x02, 0x00), (0x1E, 0x02, 0x01)]
+
+operations = st.lists(st.one_of(
+    st.tuples(st.just("read"), st.sampled_from(sorted(CHIPS)), st.integers(0, 0xFF),
+              st.integers(1, 8)),
+    st.tuples(st.just("write"), st.integers(0, len(WRITES) - 1)),
+    st.tuples(st.just("wait"), st.one_of(st.integers(0, 400_000), st.integers(0, 20_000_000))),
+    # a clock event after the given delay: it does nothing, or a chip stops / starts answering
+    st.tuples(st.just("event"), st.integers(0, 2_000_000),
+              st.sampled_from([None, *sorted(CHIPS)]))), min_size=1, max_size=30)
+
+
+def _run(ops, general: bool, settled: bool):
+    rig = paper_rig(3, settled=settled)
+    rig.world.set_motion(turntable())
+    bus = rig.uav.i2c(1)
+    if general:
+        bus.enable_log()
+    seen: list = []
+
+    def toggle(address: int | None) -> None:
+        seen.append(("event", rig.clock.now_ns))
+        if address is not None:
+            chip = rig.chips[CHIPS[address]]
+            chip.responding = not chip.responding
+
+    for op in ops:
+        try:
+            if op[0] == "read":
+                _, address, pointer, length = op
+                seen.append(bus.write_read(address, bytes((pointer,)), length))
+            elif op[0] == "write":
+                address, register, value = WRITES[op[1]]
+                bus.write(address, bytes((register, value)))
+            elif op[0] == "wait":
+                rig.clock.advance(op[1])
+            else:
+                rig.clock.schedule_after(op[1], toggle, op[2])
+        except NackError as error:
+            seen.append(str(error))
+        seen.append((rig.clock.now_ns, bus._carry_ps, bus.transactions))
+    for address, name in CHIPS.items():
+        chip = rig.chips[name]
+        chip.sync()
+        port = bus.devices[address]
+        seen.append((bytes(chip.regs.values), port.pointer, port.increment, chip.responding))
+    seen.append([(r.time_ns, r.source, r.message) for r in rig.misuse.records])
+    return seen
+
+
+@settings(deadline=None, max_examples=60)
+@given(operations, st.booleans())
+# the HMC5883L answers from 200 us after power-on: the second example's first read has its
+# address ACK before then and Sr's address after
+@example([("read", 0x1E, 0x0A, 3), ("wait", 10_000), ("read", 0x1E, 0x0A, 1),
+          ("wait", 150_000), ("read", 0x1E, 0x03, 6)], False)
+@example([("wait", 120_000), ("read", 0x1E, 0x0A, 1), ("read", 0x1E, 0x0A, 1)], False)
+@example([("event", 30_000, 0x69), ("read", 0x69, 0x0F, 1), ("read", 0x69, 0x0F, 1)], True)
+@example([("write", 4), ("write", 6), ("wait", 20_000_000), ("read", 0x69, 0x28, 1),
+          ("read", 0x69, 0x29, 1), ("read", 0x69, 0xA8, 6), ("read", 0x53, 0x32, 1)], True)
+def test_the_one_call_read_gives_what_the_general_transaction_gives(ops, settled):
+    assert _run(ops, general=False, settled=settled) == _run(ops, general=True, settled=settled)
+
+
+# -- the instants a chip sees -------------------------------------------------------------------
+class InstantChip(RegisterChip):
+    """A small register chip that notes when it is asked to ACK, read and end an access."""
+
+    part = "INSTANT"
+    register_map = RegisterMap("INSTANT", [Register(a, f"R{a}", a, Access.RW) for a in range(8)],
+                               size=8)
+
+    def __init__(self, clock: VirtualClock) -> None:
+        super().__init__(clock)
+        self.calls: list[tuple[str, int]] = []
+
+    def i2c_acknowledges(self) -> bool:
+        self.calls.append(("ack", self.clock.now_ns))
+        return super().i2c_acknowledges()
+
+    def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
+        self.calls.append(("read", self.clock.now_ns))
+        return super().read_block(addr, length, increment)
+
+    def end_access(self) -> None:
+        self.calls.append(("stop", self.clock.now_ns))
+
+
+def _instant_bus(general: bool, timing: I2CTiming) -> tuple[I2CBus, InstantChip]:
+    clock = VirtualClock()
+    bus = I2CBus(clock, timing)
+    chip = InstantChip(clock)
+    bus.attach(0x40, I2CRegisterPort(chip, 0x40))
+    if general:
+        bus.enable_log()
+    return bus, chip
+
+
+@given(st.integers(0, 7), st.integers(1, 8), st.sampled_from(["hw-100k", "hw-400k", "bitbang"]),
+       st.integers(1, 3), st.booleans())
+def test_the_chip_is_asked_and_read_at_the_general_transactions_instants(
+        pointer, length, timing_name, repeats, responding):
+    timing = {"hw-100k": I2CTiming.hardware(100_000), "hw-400k": I2CTiming.hardware(400_000),
+              "bitbang": I2CTiming.bitbang(97)}[timing_name]
+    runs = []
+    for general in (False, True):
+        bus, chip = _instant_bus(general, timing)
+        chip.responding = responding
+        out, calls = [], []
+        for _ in range(repeats):
+            chip.calls = []
+            try:
+                out.append(bus.write_read(0x40, bytes((pointer,)), length))
+            except NackError as error:
+                out.append(str(error))
+            out.append((bus.clock.now_ns, bus._carry_ps, bus.transactions))
+            calls.append(chip.calls)
+        runs.append((out, calls))
+    (fast_out, fast_calls), (general_out, general_calls) = runs
+    assert fast_out == general_out
+    for fast, general in zip(fast_calls, general_calls, strict=True):
+        # the general path asks for Sr's ACK too: with no event since the first, the chip's
+        # answer cannot have changed, so the one-call read does not ask again
+        if responding:
+            assert [c[0] for c in general[:2]] == ["ack", "ack"]
+            general = general[:1] + general[2:]
+        # STOP comes with the read in the one-call path, after the data bytes in the general
+        assert [c for c in fast if c[0] != "stop"] == [c for c in general if c[0] != "stop"]
+        assert [c[0] for c in fast] == [c[0] for c in general]
+
+
+def test_a_nacked_address_ends_the_one_call_read_as_the_general_transaction():
+    results = []
+    for general in (False, True):
+        bus, chip = _instant_bus(general, I2CTiming.hardware(100_000))
+        chip.responding = False
+        try:
+            bus.write_read(0x40, b"\x02", 2)
+        except NackError as error:
+            results.append((str(error), bus.clock.now_ns, bus.transactions, chip.calls))
+    # START, the address byte and STOP at 100 kHz: 1 + 9 + 1 bit times of 10 us; no STOP call
+    assert results[0] == results[1] == ("[Errno 121] no ACK from 0x40 (address)", 110_000, 1,
+                                         [("ack", 100_000)])
+
+
+def test_a_clock_event_inside_the_transaction_takes_the_general_path():
+    bus, chip = _instant_bus(False, I2CTiming.hardware(100_000))
+    fired = []
+    bus.clock.schedule_at(250_000, lambda: fired.append(bus.clock.now_ns))
+    assert bus.write_read(0x40, b"\x03", 1) == b"\x03"
+    # general instants: the address ACKed at 100 us, Sr's address at 290 us (the event at 250 us
+    # between them), the data byte and then STOP at 380 us
+    assert chip.calls == [("ack", 100_000), ("ack", 290_000), ("read", 290_000),
+                          ("stop", 380_000)]
+    assert fired == [250_000] and bus.clock.now_ns == 390_000
+
