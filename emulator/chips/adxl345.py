@@ -99,7 +99,15 @@ from .adxl345_physics import (
     noise_lsb,
 )
 from .adxl345_spi import ADXL345SPIPort
-from .base import ChannelSpec, I2CRegisterPort, InputSource, NoiseStream, SensorChip, Vector
+from .base import (
+    ONE_BYTE,
+    ChannelSpec,
+    I2CRegisterPort,
+    InputSource,
+    NoiseStream,
+    SensorChip,
+    Vector,
+)
 
 Counts = tuple[int, int, int]
 
@@ -580,9 +588,11 @@ class ADXL345(SensorChip):
         if length == 1 and DATAX0 <= addr <= DATAZ1:  # one data register: the loop below
             value = self._data[addr - DATAX0]
             self._data_touched = True
-            if addr == DATAZ1 and increment:
+            if not increment:
+                return ONE_BYTE[value], addr
+            if addr == DATAZ1:
                 self._data_read_done()
-            return bytes((value,)), self.next_address(addr, increment)
+            return ONE_BYTE[value], addr + 1  # next_address: no wrap below the map's end
         out = bytearray(length)
         read = self.regs.read
         status_read = False

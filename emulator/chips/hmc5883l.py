@@ -29,7 +29,7 @@ from ..clock import Event, VirtualClock
 from ..errors import ConfigError, MisuseLog, check_choice
 from ..gpio import Pin
 from . import hmc5883l_map as ds
-from .base import ChannelSpec, I2CRegisterPort, SensorChip
+from .base import ONE_BYTE, ChannelSpec, I2CRegisterPort, SensorChip
 from .hmc5883l_map import HMC5883L_MAP
 from .hmc5883l_physics import HMC5883LErrors, convert
 
@@ -198,8 +198,9 @@ class HMC5883L(SensorChip):
 
     def sync(self) -> None:
         """Bring the state up to now; keep the DRDY edge event armed if someone listens."""
-        super().sync()
-        if self._drdy is not None:
+        SensorChip.sync(self)
+        pin = self._drdy
+        if pin is not None and pin.has_listeners:  # what _arm_pin asks first
             self._arm_pin()
 
     # -- IIC ------------------------------------------------------------------------------------
@@ -218,10 +219,7 @@ class HMC5883L(SensorChip):
         return (addr + 1) & 0xFF
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
-        if self.clock.now_ns != self._synced_ns:
-            self.sync()  # which arms the DRDY event as well
-        elif self._drdy is not None:
-            self._arm_pin()
+        self.sync()  # which arms the DRDY event as well
         if addr == ds.DATA_FIRST and length == 6:
             # the six data bytes at once: a complete read (§2.5)
             self._read_set = 0
@@ -230,9 +228,12 @@ class HMC5883L(SensorChip):
             return bytes(self.regs.values[3:9]), ds.SR
         if length == 1 and addr <= ds.IRC:  # one valid register: the loop below
             self._in_block = True
-            value = self.regs.read(addr)
+            if ds.DATA_FIRST <= addr <= ds.DATA_LAST:  # what regs.read's data hooks do
+                value = self._read_data_byte(addr - ds.DATA_FIRST)
+            else:
+                value = self.regs.read(addr)
             self._in_block = self._released_in_block = False
-            return bytes((value,)), self.next_address(addr, increment)
+            return ONE_BYTE[value], self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
         invalid = []

@@ -33,7 +33,15 @@ import numpy as np
 from ..clock import Event, VirtualClock
 from ..errors import ConfigError, MisuseLog, check_choice, check_range
 from ..gpio import Pin
-from .base import ChannelSpec, I2CRegisterPort, InputSource, SensorChip, SPIRegisterPort, Vector
+from .base import (
+    ONE_BYTE,
+    ChannelSpec,
+    I2CRegisterPort,
+    InputSource,
+    SensorChip,
+    SPIRegisterPort,
+    Vector,
+)
 from .l3g4200d_error_model import L3G4200DErrors
 from .l3g4200d_fifo import WATERMARK_RULES, GyroFifo
 from .l3g4200d_int1 import Int1Generator
@@ -547,7 +555,12 @@ class L3G4200D(SensorChip):
         return bool(self.regs.values[CTRL_REG4] & SIM)
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
-        """Fast path for whole X, Y, Z bursts from 0x28; everything else byte by byte."""
+        """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything
+        else byte by byte."""
+        if length == 1 and OUT_X_L <= addr <= OUT_Z_H:  # what regs.read's OUT hooks do
+            self.sync()
+            value = self._read_out_byte(addr)
+            return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
         lock = self._lock
         if addr != OUT_X_L or not increment or length % 6 or lock[0] >= 0 or lock[1] >= 0 \
                 or lock[2] >= 0:
