@@ -484,7 +484,11 @@ class L3G4200D(SensorChip):
         return value
 
     def _read_out_byte(self, addr: int) -> int:
-        """One OUT_x register read: BLE byte order, BDU lock, DA/OR clearing, FIFO pop."""
+        """One OUT_x register read: BLE byte order, BDU lock, DA/OR clearing, FIFO pop.
+
+        The pins follow ZYXDA and the FIFO's flags, the only pin inputs a read changes, so they
+        are driven again only when the read clears ZYXDA or pops the FIFO (every other change
+        drives them where it happens: samples, writes, the boot's end, INT1_SRC reads)."""
         axis = (addr - OUT_X_L) >> 1
         upper = addr & 1
         value = self._out[axis]
@@ -500,11 +504,15 @@ class L3G4200D(SensorChip):
                     self._lock[axis] = -1
         else:
             complete = bool(upper)
+        pins_follow = False
         if complete:
+            ready = self._zyxda
             self._read_done(1 << axis)
+            pins_follow = ready and not self._zyxda
         if addr == OUT_Z_H and self._fifo.active and self._fifo.pop():
             self._refresh_out()
-        if self._pins:
+            pins_follow = True
+        if pins_follow and self._pins:
             self._pins_changed()
         return byte
 
@@ -553,6 +561,16 @@ class L3G4200D(SensorChip):
 
     def three_wire(self) -> bool:
         return bool(self.regs.values[CTRL_REG4] & SIM)
+
+    def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
+        """The writes, then the pins driven from what they changed (FIFO and INT1 settings)."""
+        written = super().write_block(addr, data, increment)
+        if self._pins:
+            self._pins_changed()
+        return written
+
+    def write_register(self, addr: int, value: int) -> None:
+        self.write_block(addr, ONE_BYTE[value & 0xFF], False)
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything

@@ -183,3 +183,54 @@ def test_a_clock_event_inside_the_transaction_takes_the_general_path():
                           ("stop", 380_000)]
     assert fired == [250_000] and bus.clock.now_ns == 390_000
 
+
+# -- the L3G4200D's pins after its register accesses ---------------------------------------------
+# CTRL_REG3 routes (I1_INT1, I1_BOOT, H_LACTIVE; I2_DRDY, I2_WTM, I2_ORUN, I2_EMPTY), CTRL_REG5
+# (FIFO_EN, BOOT), FIFO_CTRL_REG (bypass, FIFO, stream; watermark 4), INT1_CFG (X high, Y high
+# latched, none), INT1_THS_XL and CTRL_REG4 (BDU on and off)
+GYRO_WRITES = [(0x22, 0x08), (0x22, 0x8F), (0x22, 0x6C), (0x22, 0x03), (0x22, 0x00),
+               (0x24, 0x40), (0x24, 0x00), (0x24, 0x80), (0x2E, 0x24), (0x2E, 0x44),
+               (0x2E, 0x00), (0x30, 0x02), (0x30, 0x48), (0x30, 0x00), (0x33, 0x10),
+               (0x23, 0x80), (0x23, 0x00)]
+gyro_operations = st.lists(st.one_of(
+    st.tuples(st.just("read"), st.sampled_from([0x27, 0x28, 0x29, 0x2A, 0x2B, 0x2C, 0x2D, 0x2F,
+                                                0x31, 0xA8]), st.sampled_from([1, 1, 2, 6])),
+    st.tuples(st.just("write"), st.integers(0, len(GYRO_WRITES) - 1)),
+    st.tuples(st.just("wait"), st.integers(0, 12_000_000))), min_size=1, max_size=40)
+# each of these sequences shows a mistake a shortcut could make: a write that leaves the pins as
+# they were (INT1_CFG releasing IA), a read clearing ZYXDA, a read popping the FIFO
+PIN_EXAMPLES = [
+    [("write", 1), ("write", 11), ("wait", 12_000_000), ("write", 13)],
+    [("write", 0), ("wait", 12_000_000), ("read", 0x28, 1), ("read", 0x29, 1), ("read", 0x2A, 1),
+     ("read", 0x2B, 1), ("read", 0x2C, 1), ("read", 0x2D, 1)],
+    [("write", 3), ("write", 5), ("write", 8), ("wait", 30_000_000)]
+    + [("read", register, 1) for register in range(0x28, 0x2E)] * 3,
+]
+
+
+@settings(deadline=None)
+@given(gyro_operations)
+@example(PIN_EXAMPLES[0])
+@example(PIN_EXAMPLES[1])
+@example(PIN_EXAMPLES[2])
+def test_the_l3g4200d_pins_show_its_state_after_every_access(ops):
+    """A read drives the pins only when it clears ZYXDA or pops the FIFO, a write after it
+    has changed the settings: after every access the pins are what the state gives."""
+    rig = paper_rig(5)
+    rig.world.set_motion(turntable())
+    bus = rig.uav.i2c(1)
+    gyro = rig.chips["l3g4200d"]
+    pins = (rig.uav.pin("L3G_INT1"), rig.uav.pin("L3G_DRDY"))
+    bus.write(0x69, bytes((0x20, 0x0F)))  # 100 Hz, every axis
+    rig.clock.advance(150_000_000)  # past the turn-on time: samples become ready
+    for op in ops:
+        if op[0] == "read":
+            bus.write_read(0x69, bytes((op[1],)), op[2])
+        elif op[0] == "write":
+            bus.write(0x69, bytes(GYRO_WRITES[op[1]]))
+        else:
+            rig.clock.advance(op[1])
+            gyro.sync()
+        levels = [pin._level for pin in pins]
+        gyro._pins_changed()
+        assert [pin._level for pin in pins] == levels
