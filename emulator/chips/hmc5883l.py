@@ -226,13 +226,12 @@ class HMC5883L(SensorChip):
             self._mr_lock = False
             self._rdy = False
             return bytes(self.regs.values[3:9]), ds.SR
-        if length == 1 and addr <= ds.IRC:  # one valid register: the loop below
-            self._in_block = True
+        if length == 1 and addr <= ds.IRC:  # one valid register: the loop below, whose block
+            # flags matter only between the bytes of one read
             if ds.DATA_FIRST <= addr <= ds.DATA_LAST:  # what regs.read's data hooks do
                 value = self._read_data_byte(addr - ds.DATA_FIRST)
             else:
                 value = self.regs.read(addr)
-            self._in_block = self._released_in_block = False
             return ONE_BYTE[value], self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
