@@ -24,7 +24,7 @@ from itertools import pairwise
 
 from fusion.calibration_inertial import PerAxisCalibration, fit_accel_six_position
 
-from .hal import Delay, I2CMaster, SPIDevice, is_nack
+from .hal import ONE_BYTE, Delay, I2CMaster, SPIDevice, is_nack
 
 # -- the chip's registers (datasheet section 2.1) ----------------------------------------------
 REG_DEVID = 0x00
@@ -118,7 +118,7 @@ class _I2CRegisters:
         self.spacing_us = 0
 
     def read(self, reg: int, length: int) -> bytes:
-        return self.i2c.write_read(self.address, bytes((reg,)), length)
+        return self.i2c.write_read(self.address, ONE_BYTE[reg], length)
 
     def write(self, reg: int, data: bytes) -> None:
         self.i2c.write(self.address, bytes((reg,)) + data)
@@ -358,9 +358,10 @@ class ADXL345Driver:
         ``per_register`` reads the six data registers in six transactions instead, as the
         GY-80 demo firmware does (not coherent: section 5.3 asks for a multi-byte read).
         """
-        if per_register:
-            read = self._regs.read
-            return self._decode(b"".join([read(REG_DATAX0 + i, 1) for i in range(6)]))
+        if per_register:  # six transactions in address order (unrolled)
+            read, r = self._regs.read, REG_DATAX0
+            return self._decode(b"".join((read(r, 1), read(r + 1, 1), read(r + 2, 1),
+                                          read(r + 3, 1), read(r + 4, 1), read(r + 5, 1))))
         return self._decode(self._regs.read(REG_DATAX0, 6))
 
     def read_g(self) -> Vector:

@@ -15,6 +15,9 @@ from typing import Any, Protocol, TypeVar, runtime_checkable
 
 EREMOTEIO = errno.EREMOTEIO
 T = TypeVar("T")
+# the one-byte buffer of each byte value, made once (a register pointer is sent as one of these;
+# a value outside 0..255 raises KeyError)
+ONE_BYTE: dict[int, bytes] = {value: bytes((value,)) for value in range(256)}
 
 
 @runtime_checkable

@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .hal import Clock, Delay, GPIOLine, I2CMaster
+from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster
 
 ADDRESS = 0x1E
 IDENTIFICATION = b"H43"
@@ -211,7 +211,7 @@ class HMC5883LDriver:
 
     # -- registers ------------------------------------------------------------------------------
     def read_registers(self, register: int, length: int) -> bytes:
-        return bytes(self.i2c.write_read(self.address, bytes((register,)), length))
+        return bytes(self.i2c.write_read(self.address, ONE_BYTE[register], length))
 
     def write_register(self, register: int, value: int) -> None:
         self.i2c.write(self.address, bytes((register, value & 0xFF)))
@@ -289,8 +289,10 @@ class HMC5883LDriver:
         The registers hold X, Z, Y, each big-endian two's complement (§2.4). ``per_register``
         reads them in six single-byte transactions, as the GY-80 demo firmware does.
         """
-        if per_register:
-            d = b"".join([self.read_registers(REG_DATA + i, 1) for i in range(6)])
+        if per_register:  # six transactions in address order (unrolled)
+            read, r = self.read_registers, REG_DATA
+            d = b"".join((read(r, 1), read(r + 1, 1), read(r + 2, 1), read(r + 3, 1),
+                          read(r + 4, 1), read(r + 5, 1)))
         else:
             d = self.read_registers(REG_DATA, 6)
         x = (d[0] << 8 | d[1]) - ((d[0] & 0x80) << 9)

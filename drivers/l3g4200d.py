@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .hal import Clock, Delay, GPIOLine, I2CMaster, SPIDevice, is_nack
+from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster, SPIDevice, is_nack
 
 WHO_AM_I = 0x0F
 CTRL_REG1, CTRL_REG2, CTRL_REG3, CTRL_REG4, CTRL_REG5 = 0x20, 0x21, 0x22, 0x23, 0x24
@@ -105,7 +105,7 @@ class _I2CRegisters:
 
     def read(self, reg: int, length: int) -> bytes:
         sub = reg | I2C_AUTO_INCREMENT if length > 1 else reg
-        return self.i2c.write_read(self.address, bytes((sub,)), length)
+        return self.i2c.write_read(self.address, ONE_BYTE[sub], length)
 
     def write(self, reg: int, data: bytes) -> None:
         sub = reg | I2C_AUTO_INCREMENT if len(data) > 1 else reg
@@ -306,9 +306,10 @@ class L3G4200DDriver:
         ``per_register`` reads OUT_X_L..OUT_Z_H in six single-byte transactions (without the
         auto-increment bit), as the GY-80 demo firmware does; BDU keeps them coherent.
         """
-        if per_register:
-            read = self._regs.read
-            return self._decode(b"".join([read(OUT_X_L + i, 1) for i in range(6)]))
+        if per_register:  # six transactions in address order (unrolled)
+            read, r = self._regs.read, OUT_X_L
+            return self._decode(b"".join((read(r, 1), read(r + 1, 1), read(r + 2, 1),
+                                          read(r + 3, 1), read(r + 4, 1), read(r + 5, 1))))
         return self._decode(self._regs.read(OUT_X_L, 6))
 
     def read_dps(self, corrected: bool = True) -> Triple:
