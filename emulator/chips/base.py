@@ -198,7 +198,8 @@ class RegisterChip:
         """Whether the chip ACKs its address now (a chip that stopped answering does not).
 
         Time alone may only turn a NACK into an ACK (a chip that has finished powering up);
-        any other change comes from a clock event or an access."""
+        any other change comes from a clock event or an access. Answering schedules nothing
+        (the IIC port's one-call register read steps the clock past the answer)."""
         return self.responding
 
     def three_wire(self) -> bool:
