@@ -33,7 +33,15 @@ import numpy as np
 from ..clock import Event, VirtualClock
 from ..errors import ConfigError, MisuseLog, check_choice, check_range
 from ..gpio import Pin
-from .base import ChannelSpec, I2CRegisterPort, InputSource, SensorChip, SPIRegisterPort, Vector
+from .base import (
+    ONE_BYTE,
+    ChannelSpec,
+    I2CRegisterPort,
+    InputSource,
+    SensorChip,
+    SPIRegisterPort,
+    Vector,
+)
 from .l3g4200d_error_model import L3G4200DErrors
 from .l3g4200d_fifo import WATERMARK_RULES, GyroFifo
 from .l3g4200d_int1 import Int1Generator
@@ -476,7 +484,11 @@ class L3G4200D(SensorChip):
         return value
 
     def _read_out_byte(self, addr: int) -> int:
-        """One OUT_x register read: BLE byte order, BDU lock, DA/OR clearing, FIFO pop."""
+        """One OUT_x register read: BLE byte order, BDU lock, DA/OR clearing, FIFO pop.
+
+        The pins follow ZYXDA and the FIFO's flags, the only pin inputs a read changes, so they
+        are driven again only when the read clears ZYXDA or pops the FIFO (every other change
+        drives them where it happens: samples, writes, the boot's end, INT1_SRC reads)."""
         axis = (addr - OUT_X_L) >> 1
         upper = addr & 1
         value = self._out[axis]
@@ -492,11 +504,15 @@ class L3G4200D(SensorChip):
                     self._lock[axis] = -1
         else:
             complete = bool(upper)
+        pins_follow = False
         if complete:
+            ready = self._zyxda
             self._read_done(1 << axis)
+            pins_follow = ready and not self._zyxda
         if addr == OUT_Z_H and self._fifo.active and self._fifo.pop():
             self._refresh_out()
-        if self._pins:
+            pins_follow = True
+        if pins_follow and self._pins:
             self._pins_changed()
         return byte
 
@@ -546,8 +562,23 @@ class L3G4200D(SensorChip):
     def three_wire(self) -> bool:
         return bool(self.regs.values[CTRL_REG4] & SIM)
 
+    def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
+        """The writes, then the pins driven from what they changed (FIFO and INT1 settings)."""
+        written = super().write_block(addr, data, increment)
+        if self._pins:
+            self._pins_changed()
+        return written
+
+    def write_register(self, addr: int, value: int) -> None:
+        self.write_block(addr, ONE_BYTE[value & 0xFF], False)
+
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
-        """Fast path for whole X, Y, Z bursts from 0x28; everything else byte by byte."""
+        """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything
+        else byte by byte."""
+        if length == 1 and OUT_X_L <= addr <= OUT_Z_H:  # what regs.read's OUT hooks do
+            self.sync()
+            value = self._read_out_byte(addr)
+            return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
         lock = self._lock
         if addr != OUT_X_L or not increment or length % 6 or lock[0] >= 0 or lock[1] >= 0 \
                 or lock[2] >= 0:
