@@ -3,7 +3,8 @@
 * the clock's horizon never passes a pending event, so stepping ``now_ns`` under it skips
   nothing that ``advance`` would have fired;
 * ``I2CBus.write_read`` and ``SPIBus.transfer`` show a device the calls, bytes and virtual
-  times of the general transaction, also when clock events fall due in the middle of it;
+  times of the general transaction, also when clock events fall due in the middle of it (a
+  register port's one-call read is held to the general path in ``test_i2c_register_read.py``);
 * a chip that skips catching up between samples (``_quiet_until_ns``) reads exactly like the
   same chip catching up on every access, whatever the accesses, register writes and gaps;
 * the world's per-input evaluation gives the state's own values.
