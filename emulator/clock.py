@@ -228,8 +228,9 @@ class LocalClock:
     (interrupt handlers), as a receiver's does.
     """
 
-    # ``now_ns`` is computed here, so it cannot be stepped directly: callers always advance.
-    horizon_ns = -1
+    # Local time passing fires nothing (events fire as the shared clock passes them), so no
+    # step of local time has an event inside it: the bus fast paths may step ``now_ns``.
+    horizon_ns = NO_EVENT_NS
 
     def __init__(self, shared: VirtualClock) -> None:
         self.shared = shared
@@ -239,6 +240,11 @@ class LocalClock:
     def now_ns(self) -> int:
         shared = self.shared.now_ns
         return shared if shared > self._local_ns else self._local_ns
+
+    @now_ns.setter
+    def now_ns(self, time_ns: int) -> None:
+        """A step of local time (the fast paths' ``now_ns = t``, never earlier than now)."""
+        self._local_ns = time_ns
 
     @property
     def busy_ahead_ns(self) -> int:

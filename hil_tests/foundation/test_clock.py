@@ -131,3 +131,31 @@ def test_local_clock_spends_its_own_time_without_holding_back_the_shared_clock()
     shared.advance(1000)
     assert fired == [600]
     assert local.now_ns == 1000 and local.busy_ahead_ns == 0
+
+
+@given(st.lists(st.tuples(st.booleans(), st.integers(0, 5_000)), max_size=30),
+       st.lists(st.integers(0, 20_000), max_size=5))
+def test_a_local_clock_stepped_under_its_horizon_is_the_one_that_advances(steps, events):
+    """Local time fires nothing, so its horizon is never reached: a fast path that steps
+    ``now_ns`` (as the buses do under the horizon) leaves both clocks as ``advance`` does."""
+    from emulator.clock import LocalClock
+
+    pairs = []
+    for _ in range(2):
+        shared = VirtualClock()
+        fired = []
+        for t in events:
+            shared.schedule_at(t, fired.append, t)
+        pairs.append((shared, LocalClock(shared), fired))
+    (stepped_shared, stepped, stepped_fired), (shared, advanced, fired) = pairs
+    for move_shared, ns in steps:
+        if move_shared:
+            stepped_shared.advance(ns)
+            shared.advance(ns)
+            continue
+        target = stepped.now_ns + ns
+        assert target < stepped.horizon_ns
+        stepped.now_ns = target
+        advanced.advance(ns)
+        assert stepped.now_ns == advanced.now_ns and stepped_fired == fired
+    assert (stepped_shared.now_ns, stepped.busy_ahead_ns) == (shared.now_ns, advanced.busy_ahead_ns)
