@@ -179,6 +179,7 @@ class ADXL345(SensorChip):
         self._self_test_level = 0
         self._ofs = (0, 0, 0)
         self._pins: dict[str, Pin | None] = dict.fromkeys(self.PINS)
+        self._pin_levels: tuple[int, int] | None = None  # (INT1, INT2) as last driven
         self._wake: Event | None = None
         self._detector = MotionDetector(DetectionConfig.from_registers(self.regs.values))
         self._update_rate()
@@ -212,6 +213,7 @@ class ADXL345(SensorChip):
         """Wire INT1 or INT2 to ``pin``; the chip drives its level (push-pull, section 6.1)."""
         check_choice("name", name, self.PINS)
         self._pins[name] = pin
+        self._pin_levels = None  # the new pin gets its level at once
         pin.set_refresh(self.sync)
         self._refresh_status()
         self._schedule_wake()
@@ -541,10 +543,18 @@ class ADXL345(SensorChip):
         active = source & values[INT_ENABLE]
         invert = 1 if values[DATA_FORMAT] & INT_INVERT else 0
         int2 = values[INT_MAP]
+        levels = ((1 if active & ~int2 else 0) ^ invert, (1 if active & int2 else 0) ^ invert)
+        if levels != self._pin_levels:  # drive only a change: the chip alone drives its pins
+            self._drive_pins(levels)
+
+    def _drive_pins(self, levels: tuple[int, int]) -> None:
+        """Drive INT1 and INT2 (those connected) to ``levels`` and remember what was driven."""
+        self._pin_levels = levels
+        pins = self._pins
         if pins["INT1"] is not None:
-            pins["INT1"].drive((1 if active & ~int2 else 0) ^ invert)
+            pins["INT1"].drive(levels[0])
         if pins["INT2"] is not None:
-            pins["INT2"].drive((1 if active & int2 else 0) ^ invert)
+            pins["INT2"].drive(levels[1])
 
     def _schedule_wake(self) -> None:
         """With edge listeners on a pin, wake on the clock at the next sample instant."""

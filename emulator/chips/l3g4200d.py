@@ -223,6 +223,8 @@ class L3G4200D(SensorChip):
         self._int1_pin: Pin | None = None  # the same pins, named
         self._drdy_pin: Pin | None = None
         self._pin_active = {"INT1": False, "DRDY": False}
+        self._int1_level: int | None = None  # the levels last driven (None: not yet driven)
+        self._drdy_level: int | None = None
         self._int1_hold = False
         self._event: Event | None = None
         self._use_h = self._use_2 = False
@@ -776,6 +778,10 @@ class L3G4200D(SensorChip):
         key = PIN_NAMES[name]
         self._pins[key] = pin
         self._int1_pin, self._drdy_pin = self._pins.get("INT1"), self._pins.get("DRDY")
+        if key == "INT1":
+            self._int1_level = None
+        else:
+            self._drdy_level = None
         pin.set_refresh(self.sync)
         pin.add_listen_hook(self._on_listen)
         self._pins_changed()
@@ -786,7 +792,10 @@ class L3G4200D(SensorChip):
         self._pins_changed()
 
     def _pins_changed(self) -> None:
-        """Drive the connected pins from the state; keep an event for the next possible edge."""
+        """Drive the connected pins from the state; keep an event for the next possible edge.
+
+        A pin is driven when its level differs from the one this chip drove last (the chip is
+        the only driver of its outputs, so the line keeps that level meanwhile)."""
         if not self._pins:
             return
         c3 = self.regs.values[CTRL_REG3]
@@ -798,22 +807,28 @@ class L3G4200D(SensorChip):
             wtm, ovrn, empty = self._fifo.flags()
             drdy_active = drdy_active or bool((c3 & I2_WTM and wtm) or (c3 & I2_ORUN and ovrn)
                                               or (c3 & I2_EMPTY and empty))
-        self._pin_active["INT1"] = int1_active
-        self._pin_active["DRDY"] = drdy_active
+        pin_active = self._pin_active
+        pin_active["INT1"] = int1_active
+        pin_active["DRDY"] = drdy_active
         pin = self._int1_pin
         if pin is not None:
-            pin.drive(int1_active ^ active_low)
+            level = 1 if int1_active != active_low else 0
+            if level != self._int1_level:
+                self._int1_level = level
+                pin.drive(level)
         pin = self._drdy_pin
         if pin is not None:
-            pin.drive(drdy_active ^ (active_low and self._int2_follows))
+            level = 1 if drdy_active != (active_low and self._int2_follows) else 0
+            if level != self._drdy_level:
+                self._drdy_level = level
+                pin.drive(level)
         self._arm()
 
     def _arm(self) -> None:
         """With edge listeners, schedule a clock event at the next sample (or the end of boot)."""
-        for pin in self._pins.values():
-            if pin.has_listeners:
-                break
-        else:
+        int1, drdy = self._int1_pin, self._drdy_pin
+        if not ((int1 is not None and int1.has_listeners)
+                or (drdy is not None and drdy.has_listeners)):
             return
         due: int | None = None
         if self._producing:
