@@ -48,10 +48,17 @@ def constant(value_deg: float) -> AngleFn:
 
 def sinusoid(mean_deg: float, amplitude_deg: float, frequency_hz: float,
              phase_deg: float = 0.0) -> AngleFn:
-    """mean + A sin(2 pi f t + phase), with its exact rate."""
+    """mean + A sin(2 pi f t + phase), with its exact rate A 2 pi f cos(2 pi f t + phase)."""
     m, a = math.radians(mean_deg), math.radians(amplitude_deg)
     w, p = 2 * math.pi * frequency_hz, math.radians(phase_deg)
-    return lambda t: (m + a * math.sin(w * t + p), a * w * math.cos(w * t + p))
+    aw = a * w  # the rate's amplitude, the first product of a * w * cos(...)
+    sin, cos = math.sin, math.cos
+
+    def angle_and_rate(t: float) -> tuple[float, float]:
+        x = w * t + p
+        return m + a * sin(x), aw * cos(x)
+
+    return angle_and_rate
 
 
 @dataclass(frozen=True)
@@ -79,6 +86,14 @@ class EulerMotion:
         r, rd = self.roll(t_s)
         _, yd = self.yaw(t_s)
         return body_rate_from_euler(p, r, pd, rd, yd)
+
+    def attitude_and_accel_at(self, t_s: float) -> tuple[rot.Quaternion, Vector]:
+        """``state(t_s)``'s attitude and linear acceleration without the rate (as above)."""
+        p, _ = self.pitch(t_s)
+        r, _ = self.roll(t_s)
+        y, _ = self.yaw(t_s)
+        return rot.from_euler(p, r, y), (self.accel(t_s) if self.accel is not None
+                                         else (0.0, 0.0, 0.0))
 
 
 def static(pitch: float = 0.0, roll: float = 0.0, yaw: float = 0.0) -> EulerMotion:

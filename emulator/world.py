@@ -72,8 +72,10 @@ class MotionState(NamedTuple):
 class Motion(Protocol):
     """A motion profile: the consistent state of the airframe at any time.
 
-    A motion may also have ``body_rate_at(t_s)``: ``state(t_s).body_rate`` computed alone (the
-    world then spares the gyroscope's samples the attitude).
+    A motion may also have ``body_rate_at(t_s)``: ``state(t_s).body_rate`` computed alone, and
+    ``attitude_and_accel_at(t_s)``: ``(state(t_s).attitude, state(t_s).linear_accel)`` without
+    the rate (the world then spares the gyroscope's samples the attitude, and the
+    accelerometer's and magnetometer's samples the rate).
     """
 
     def state(self, t_s: float) -> MotionState: ...
@@ -160,10 +162,12 @@ class World:
     temperature_c: float = 25.0
 
     def __post_init__(self) -> None:
-        # what was evaluated at the time _cache_t (seconds): the state, C_b^n, and each input
+        # what was evaluated at the time _cache_t (seconds): the state, C_b^n with the linear
+        # acceleration, and each input
         self._cache_t: float | None = None
         self._cache_state: MotionState | None = None
         self._cache_c: rot.Matrix | None = None
+        self._cache_accel: Vector | None = None
         self._cache_rate: Vector | None = None
         self._cache_force: Vector | None = None
         self._cache_field: Vector | None = None
@@ -221,35 +225,47 @@ class World:
         return motion, offset
 
     # Each sensor asks for one input at its own sample times, so each input is evaluated only
-    # when asked, from the state (and C_b^n) at that time, all cached for that time. The
+    # when asked, from what the motion gives at that time, all cached for that time. The
     # angular rate takes the motion's ``body_rate_at`` where it has one (the state's rate without
-    # the attitude).
+    # the attitude), specific force and field its ``attitude_and_accel_at`` (the state without
+    # the rate); those give the very numbers of the state, so what is cached does not depend
+    # on which input was asked first.
     def _at(self, t_ns: int) -> float:
         """``t_ns`` in seconds, with the cache moved to that time."""
         t = t_ns / 1e9
         if t != self._cache_t:
             self._cache_t = t
-            self._cache_state = self._cache_c = None
+            self._cache_state = self._cache_c = self._cache_accel = None
             self._cache_rate = self._cache_force = self._cache_field = None
         return t
 
-    def _state_and_matrix(self, t: float) -> tuple[MotionState, rot.Matrix]:
-        s = self._cache_state
-        if s is None:
-            s = self._cache_state = self.state(t)
+    def _matrix_and_accel(self, t: float) -> tuple[rot.Matrix, Vector]:
+        """C_b^n and the linear acceleration at ``t`` (the cache's time)."""
         c = self._cache_c
-        if c is None:
-            c = self._cache_c = rot.to_matrix(s.attitude)
-        return s, c
+        if c is not None:
+            return c, self._cache_accel  # type: ignore[return-value]
+        s = self._cache_state
+        if s is not None:
+            q, a = s.attitude, s.linear_accel
+        else:
+            motion, offset = self._motion_at(t)
+            without_rate = getattr(motion, "attitude_and_accel_at", None)
+            if without_rate is not None:
+                q, a = without_rate(t - offset)
+            else:
+                s = self._cache_state = motion.state(t - offset)
+                q, a = s.attitude, s.linear_accel
+        c = self._cache_c = rot.to_matrix(q)
+        self._cache_accel = a
+        return c, a
 
     def specific_force(self, t_ns: int) -> Vector:
         """Specific force in body axes, m/s^2 (flat and still: (0, 0, +g))."""
         t = self._at(t_ns)
         force = self._cache_force
         if force is None:
-            s, c = self._state_and_matrix(t)
+            c, a = self._matrix_and_accel(t)
             g = self.earth.gravity_mps2
-            a = s.linear_accel
             force = self._cache_force = rot.transpose_apply(c, (a[0], a[1], a[2] + g))
         return force
 
@@ -274,7 +290,7 @@ class World:
         t = self._at(t_ns)
         b = self._cache_field
         if b is None:
-            _, c = self._state_and_matrix(t)
+            c, _ = self._matrix_and_accel(t)
             b = rot.transpose_apply(c, self.earth.field_enu)
             iron = self.airframe
             b = rot.apply(iron.soft_iron, b)

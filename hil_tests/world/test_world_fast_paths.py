@@ -1,0 +1,85 @@
+"""The world's shortcuts give the state's own numbers, bit for bit.
+
+A sensor sample asks the world for one input; the world then evaluates only what that input
+needs (``body_rate_at`` for the angular rate, ``attitude_and_accel_at`` for specific force and
+field). These tests hold those against ``Motion.state`` for every order in which the three
+inputs can be asked at one instant.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from emulator import rotation as rot
+from emulator.clock import VirtualClock
+from emulator.motion import EulerMotion, sinusoid, static, tumble, turntable
+from emulator.world import QUANTITIES, Airframe, World
+
+
+def _bits(v: tuple[float, ...]) -> tuple[bytes, ...]:
+    """Each component's IEEE 754 bits (so that -0.0 and 0.0 differ)."""
+    return tuple(struct.pack("<d", x) for x in v)
+
+
+def _shaking(t: float) -> tuple[float, float, float]:
+    return (0.3 * math.sin(7.0 * t), -0.2 * math.cos(5.0 * t), 0.1 * math.sin(3.0 * t))
+
+
+MOTIONS = {
+    "turntable": turntable(),
+    "turntable roll": turntable(("roll",)),
+    "static": static(10.0, -5.0, 90.0),
+    "flat": static(),
+    "upside down at yaw 180": static(0.0, 180.0, 180.0),
+    "tumble": tumble(),
+    "shaken": EulerMotion(sinusoid(1.0, 3.0, 2.0), sinusoid(-2.0, 4.0, 1.5, 30.0),
+                          sinusoid(170.0, 15.0, 0.5), _shaking),
+}
+times_s = st.floats(0.0, 100.0, allow_nan=False)
+
+
+@settings(max_examples=60)
+@given(st.sampled_from(sorted(MOTIONS)), times_s)
+def test_motion_shortcuts_give_the_states_numbers(name, t):
+    motion = MOTIONS[name]
+    s = motion.state(t)
+    q, a = motion.attitude_and_accel_at(t)
+    assert _bits(q) == _bits(s.attitude)
+    assert _bits(a) == _bits(s.linear_accel)
+    assert _bits(motion.body_rate_at(t)) == _bits(s.body_rate)
+
+
+@given(st.floats(-180, 180), st.floats(0, 90), st.floats(0.01, 20), st.floats(-180, 180),
+       times_s)
+def test_sinusoid_is_its_formula(mean, amplitude, f, phase, t):
+    m, a = math.radians(mean), math.radians(amplitude)
+    w, p = 2 * math.pi * f, math.radians(phase)
+    expected = (m + a * math.sin(w * t + p), a * w * math.cos(w * t + p))
+    assert _bits(sinusoid(mean, amplitude, f, phase)(t)) == _bits(expected)
+
+
+@settings(max_examples=60)
+@given(st.sampled_from(sorted(MOTIONS)), st.permutations(QUANTITIES),
+       st.lists(st.integers(0, 10**11), min_size=1, max_size=4))
+def test_world_inputs_do_not_depend_on_which_is_asked_first(name, order, times):
+    world = World(VirtualClock(), airframe=Airframe((0.01, -0.02, 0.03),
+                                                    ((1.01, 0.0, 0.002), (0.0, 0.98, 0.0),
+                                                     (0.001, 0.0, 1.0))))
+    world.set_motion(MOTIONS[name])
+    for t_ns in times:
+        s = world.state(t_ns / 1e9)
+        c = rot.to_matrix(s.attitude)
+        a = s.linear_accel
+        field = rot.apply(world.airframe.soft_iron, rot.transpose_apply(c, world.earth.field_enu))
+        h = world.airframe.hard_iron_gauss
+        expected = {
+            "angular_rate": s.body_rate,
+            "specific_force": rot.transpose_apply(c, (a[0], a[1], a[2] + world.earth.gravity_mps2)),
+            "magnetic_field": (field[0] + h[0], field[1] + h[1], field[2] + h[2]),
+        }
+        for quantity in order:
+            assert _bits(world.source(quantity)(t_ns)) == _bits(expected[quantity])
