@@ -332,7 +332,7 @@ class ADXL345(SensorChip):
         level = self._self_test_level
         if self.regs.values[DATA_FORMAT] & SELF_TEST:
             return min(SELF_TEST_SETTLE_SAMPLES, level + samples)
-        return max(0, level - samples)
+        return level - samples if level > samples else 0
 
     def _show(self, data: bytes) -> None:
         self._data = data
@@ -388,7 +388,7 @@ class ADXL345(SensorChip):
     def _needs_each_sample(self) -> bool:
         """Whether every output sample must be evaluated (else a span is taken at once)."""
         detector = self._detector
-        if self._asleep():
+        if self._auto_asleep or self.regs.values[POWER_CTL] & SLEEP:  # self._asleep()
             return detector.looks_for_activity
         if detector.looks_for_inactivity:
             return True
@@ -402,9 +402,12 @@ class ADXL345(SensorChip):
         self._next_sample_ns = first_t + k * period
         fifo = self.fifo
         asleep = self._asleep()
-        stored = range(k - 1, k) if asleep or fifo.mode == BYPASS else fifo.stored_indices(k)
         sigma = SLEEP_NOISE if asleep else self._sigma_output
         noise = self.noise
+        if asleep or fifo.mode == BYPASS:
+            self._newest_of_batch(k, first_t + (k - 1) * period, asleep, sigma)
+            return
+        stored = fifo.stored_indices(k)
         if not self.ideal:
             noise.skip3(stored.start)
         level = self._self_test_level_after
@@ -413,17 +416,24 @@ class ADXL345(SensorChip):
         if not self.ideal:
             noise.skip3(k - stored.stop)
         self._self_test_level = self._self_test_level_after(k)
-        if asleep:
-            self._show(built[-1])
-        elif fifo.mode == BYPASS:
+        fifo.push_many(k, built)
+        head = fifo.head()
+        if head is not None:
+            self._show(head)
+        self._refresh_status()
+
+    def _newest_of_batch(self, k: int, t: int, asleep: bool, sigma: tuple[float, float]) -> None:
+        """Sleep or bypass: of ``k`` samples only the newest (at ``t``) stays in the data
+        registers, so only it is built; the others' noise is skipped, in stream order."""
+        noise = self.noise
+        if not self.ideal:
+            noise.skip3(k - 1)
+        level = self._self_test_level = self._self_test_level_after(k)
+        data = self._encode(*self._counts(t, level, noise, sigma))
+        if not asleep:
             self._lost = self._lost or self._ready or k > 1
             self._ready = True
-            self._show(built[-1])
-        else:
-            fifo.push_many(k, built)
-            head = fifo.head()
-            if head is not None:
-                self._show(head)
+        self._show(data)
         self._refresh_status()
 
     def _output_sample(self, t: int) -> None:
@@ -559,10 +569,10 @@ class ADXL345(SensorChip):
     def _schedule_wake(self) -> None:
         """With edge listeners on a pin, wake on the clock at the next sample instant."""
         int1, int2 = self._pins["INT1"], self._pins["INT2"]
-        if self._wake is None and int1 is None and int2 is None:
-            return
         listening = (int1 is not None and int1.has_listeners) \
             or (int2 is not None and int2.has_listeners)
+        if not listening and self._wake is None:
+            return
         nxt = self._next_sample_ns
         tick = self._next_tick_ns
         if tick is not None and (nxt is None or tick < nxt):
