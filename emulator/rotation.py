@@ -12,6 +12,7 @@ import math
 Quaternion = tuple[float, float, float, float]
 Matrix = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
 Vector = tuple[float, float, float]
+_sin, _cos = math.sin, math.cos
 
 
 def quat_multiply(a: Quaternion, b: Quaternion) -> Quaternion:
@@ -46,20 +47,41 @@ def from_euler(pitch_rad: float, roll_rad: float, yaw_rad: float) -> Quaternion:
     """Quaternion of ``C_b^n = Rz(yaw) Rx(pitch) Ry(roll)``.
 
     The product of the three axis rotations, ``quat_multiply(quat_multiply(axis_angle(z, yaw),
-    axis_angle(x, pitch)), axis_angle(y, roll))``, written out with the very same floating-point
-    operations (the zero components included) but without the calls: the world evaluates it
-    for every sensor sample.
+    axis_angle(x, pitch)), axis_angle(y, roll))``, to the bit: the world evaluates it for every
+    sensor sample, so it is written out without the calls. Each component of that product is
+    one or two nonzero terms plus terms with a zero factor (+-0). Adding +-0 to a nonzero
+    partial sum leaves it unchanged, and a sum that cancels to +0 stays +0, so while every
+    nonzero term really is nonzero the component is those terms alone; otherwise (an angle of
+    exactly 0, an underflow) the full product is evaluated, signs of zero included.
     """
-    s = math.sin(yaw_rad / 2)
-    aw, ax, ay, az = math.cos(yaw_rad / 2), 0.0 * s, 0.0 * s, 1.0 * s
-    s = math.sin(pitch_rad / 2)
-    bw, bx, by, bz = math.cos(pitch_rad / 2), 1.0 * s, 0.0 * s, 0.0 * s
+    half = yaw_rad / 2
+    sy, cy = _sin(half), _cos(half)
+    half = pitch_rad / 2
+    sp, cp = _sin(half), _cos(half)
+    half = roll_rad / 2
+    sr, cr = _sin(half), _cos(half)
+    # Rz(yaw) Rx(pitch): (cy, 0, 0, sy)(cp, sp, 0, 0)
+    x1, y1, z1 = cy * sp, sy * sp, sy * cp
+    if x1 and y1 and z1:
+        w1 = cy * cp  # cos never returns 0, so this term is always nonzero
+        # ... Ry(roll): (w1, x1, y1, z1)(cr, 0, sr, 0)
+        ww, wy, xx, xz = w1 * cr, y1 * sr, x1 * cr, z1 * sr
+        yw, yy, zx, zz = w1 * sr, y1 * cr, x1 * sr, z1 * cr
+        if ww and wy and xx and xz and yw and yy and zx and zz:
+            return ww - wy, xx - xz, yw + yy, zx + zz
+    return _from_euler_in_full(cy, sy, cp, sp, cr, sr)
+
+
+def _from_euler_in_full(cy: float, sy: float, cp: float, sp: float, cr: float,
+                        sr: float) -> Quaternion:
+    """:func:`from_euler` from the half-angle sines and cosines, every term evaluated."""
+    aw, ax, ay, az = cy, 0.0 * sy, 0.0 * sy, 1.0 * sy
+    bw, bx, by, bz = cp, 1.0 * sp, 0.0 * sp, 0.0 * sp
     aw, ax, ay, az = (aw * bw - ax * bx - ay * by - az * bz,
                       aw * bx + ax * bw + ay * bz - az * by,
                       aw * by - ax * bz + ay * bw + az * bx,
                       aw * bz + ax * by - ay * bx + az * bw)
-    s = math.sin(roll_rad / 2)
-    bw, bx, by, bz = math.cos(roll_rad / 2), 0.0 * s, 1.0 * s, 0.0 * s
+    bw, bx, by, bz = cr, 0.0 * sr, 1.0 * sr, 0.0 * sr
     return (aw * bw - ax * bx - ay * by - az * bz,
             aw * bx + ax * bw + ay * bz - az * by,
             aw * by - ax * bz + ay * bw + az * bx,
@@ -67,11 +89,14 @@ def from_euler(pitch_rad: float, roll_rad: float, yaw_rad: float) -> Quaternion:
 
 
 def to_matrix(q: Quaternion) -> Matrix:
-    """``C_b^n`` of a unit quaternion (the paper's eq. 13)."""
+    """``C_b^n`` of a unit quaternion (the paper's eq. 13); each product is formed once."""
     w, x, y, z = q
-    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
-            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
-            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    return ((1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)),
+            (2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)),
+            (2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)))
 
 
 def to_euler(q: Quaternion) -> tuple[float, float, float]:

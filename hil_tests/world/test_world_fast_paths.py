@@ -83,3 +83,30 @@ def test_world_inputs_do_not_depend_on_which_is_asked_first(name, order, times):
         }
         for quantity in order:
             assert _bits(world.source(quantity)(t_ns)) == _bits(expected[quantity])
+
+
+angles = st.one_of(
+    st.floats(-10.0, 10.0),
+    st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 1e-310, math.pi, -math.pi, 2 * math.pi,
+                     math.pi / 2, 1e-160, 1e-300]),
+    st.floats(allow_nan=False, allow_infinity=False))
+
+
+@settings(max_examples=400)
+@given(angles, angles, angles)
+def test_from_euler_is_the_product_of_the_axis_rotations(pitch, roll, yaw):
+    expected = rot.quat_multiply(rot.quat_multiply(rot.axis_angle((0.0, 0.0, 1.0), yaw),
+                                                   rot.axis_angle((1.0, 0.0, 0.0), pitch)),
+                                 rot.axis_angle((0.0, 1.0, 0.0), roll))
+    assert _bits(rot.from_euler(pitch, roll, yaw)) == _bits(expected)
+
+
+@settings(max_examples=200)
+@given(st.tuples(angles, angles, angles, angles))
+def test_to_matrix_is_eq_13(q):
+    w, x, y, z = q
+    expected = ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+                (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+                (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+    got = rot.to_matrix(q)
+    assert [_bits(row) for row in got] == [_bits(row) for row in expected]
