@@ -27,13 +27,14 @@ from .world import MotionState
 
 Vector = tuple[float, float, float]
 AngleFn = Callable[[float], tuple[float, float]]  # t -> (angle rad, rate rad/s)
+_sin, _cos = math.sin, math.cos
 
 
 def body_rate_from_euler(pitch: float, roll: float, pitch_rate: float, roll_rate: float,
                          yaw_rate: float) -> Vector:
     """Body angular rate for Z-X-Y Euler rates (see the module docstring)."""
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = _cos(pitch), _sin(pitch)
+    cr, sr = _cos(roll), _sin(roll)
     # Rx(pitch)^T (0, 0, yaw') = (0, sp*yaw', cp*yaw'); add (pitch', 0, 0); then Ry(roll)^T
     vx = pitch_rate
     vy = sp * yaw_rate
@@ -52,11 +53,10 @@ def sinusoid(mean_deg: float, amplitude_deg: float, frequency_hz: float,
     m, a = math.radians(mean_deg), math.radians(amplitude_deg)
     w, p = 2 * math.pi * frequency_hz, math.radians(phase_deg)
     aw = a * w  # the rate's amplitude, the first product of a * w * cos(...)
-    sin, cos = math.sin, math.cos
 
     def angle_and_rate(t: float) -> tuple[float, float]:
         x = w * t + p
-        return m + a * sin(x), aw * cos(x)
+        return m + a * _sin(x), aw * _cos(x)
 
     return angle_and_rate
 
