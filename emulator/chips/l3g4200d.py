@@ -95,6 +95,7 @@ DEG_TO_RAD = math.pi / 180.0
 SETTLE_TIME_CONSTANTS = 16.0  # e^-16 ~ 1e-7: below 0.01 LSB of any full-scale step
 TEMPERATURE_PERIOD_NS = 1_000_000_000  # OUT_TEMP refresh, 1 Hz (section 3.7)
 PIN_NAMES = {"INT1": "INT1", "DRDY": "DRDY", "INT2": "DRDY"}
+PIN_SOURCES = I1_INT1 | I1_BOOT | I2_DRDY | I2_WTM | I2_ORUN | I2_EMPTY  # CTRL_REG3 routing
 INT2_POLARITY = ("fixed", "follows_h_lactive")
 
 
@@ -799,7 +800,30 @@ class L3G4200D(SensorChip):
         if not self._pins:
             return
         c3 = self.regs.values[CTRL_REG3]
+        if c3 & PIN_SOURCES:
+            int1_active, drdy_active = self._pin_sources_active(c3)
+        else:  # nothing routed to either pin: both inactive
+            int1_active = drdy_active = False
+        pin_active = self._pin_active
+        pin_active["INT1"] = int1_active
+        pin_active["DRDY"] = drdy_active
         active_low = c3 & H_LACTIVE != 0
+        int1, drdy = self._int1_pin, self._drdy_pin
+        if int1 is not None:
+            level = 1 if int1_active != active_low else 0
+            if level != self._int1_level:
+                self._int1_level = level
+                int1.drive(level)
+        if drdy is not None:
+            level = 1 if drdy_active != (active_low and self._int2_follows) else 0
+            if level != self._drdy_level:
+                self._drdy_level = level
+                drdy.drive(level)
+        if (int1 is not None and int1.has_listeners) or (drdy is not None and drdy.has_listeners):
+            self._arm()
+
+    def _pin_sources_active(self, c3: int) -> tuple[bool, bool]:
+        """Whether INT1 and DRDY/INT2 are active for the sources CTRL_REG3 routes to them."""
         int1_active = ((c3 & I1_INT1 != 0 and (self._int1.ia or self._int1_hold))
                        or (c3 & I1_BOOT != 0 and self._boot_end_ns is not None))
         drdy_active = c3 & I2_DRDY != 0 and self._zyxda
@@ -807,29 +831,10 @@ class L3G4200D(SensorChip):
             wtm, ovrn, empty = self._fifo.flags()
             drdy_active = drdy_active or bool((c3 & I2_WTM and wtm) or (c3 & I2_ORUN and ovrn)
                                               or (c3 & I2_EMPTY and empty))
-        pin_active = self._pin_active
-        pin_active["INT1"] = int1_active
-        pin_active["DRDY"] = drdy_active
-        pin = self._int1_pin
-        if pin is not None:
-            level = 1 if int1_active != active_low else 0
-            if level != self._int1_level:
-                self._int1_level = level
-                pin.drive(level)
-        pin = self._drdy_pin
-        if pin is not None:
-            level = 1 if drdy_active != (active_low and self._int2_follows) else 0
-            if level != self._drdy_level:
-                self._drdy_level = level
-                pin.drive(level)
-        self._arm()
+        return int1_active, drdy_active
 
     def _arm(self) -> None:
-        """With edge listeners, schedule a clock event at the next sample (or the end of boot)."""
-        int1, drdy = self._int1_pin, self._drdy_pin
-        if not ((int1 is not None and int1.has_listeners)
-                or (drdy is not None and drdy.has_listeners)):
-            return
+        """Someone listens for edges: keep a clock event at the next sample (or end of boot)."""
         due: int | None = None
         if self._producing:
             due = self._origin_ns + (self._k + 1) * self._period_ns
