@@ -670,6 +670,10 @@ class L3G4200D(SensorChip):
         int_on = self._int1.enabled
         k_ready = self._k_ready
         deliver = self._deliver
+        # bypass without INT1 events: each sample replaces the one before it in the OUT
+        # registers, so only the newest is delivered; those before it leave their flags
+        newest_only = not int_on and self._fifo.behaviour == FM_BYPASS
+        produced = 0
         px = py = pz = 0.0
         for k in range(k_from, k_to + 1):
             w = source(origin + k * period)
@@ -708,7 +712,10 @@ class L3G4200D(SensorChip):
             else:
                 ox, oy, oz = m2x, m2y, m2z
             if not int_on:
-                deliver(ox, oy, oz)
+                if newest_only:
+                    produced += 1
+                else:
+                    deliver(ox, oy, oz)
                 continue
             if int_sel == 0:
                 ix, iy, iz = l1x, l1y, l1z
@@ -718,9 +725,25 @@ class L3G4200D(SensorChip):
                 ix, iy, iz = m2x, m2y, m2z
             if deliver(ox, oy, oz, ix, iy, iz):
                 hx, hy, hz = l1x, l1y, l1z  # HPM = 11: an INT1 event resets the HPF
+        if produced:
+            if produced > 1:
+                self._flag_replaced()
+            deliver(ox, oy, oz)
         self._lpf1[:] = (l1x, l1y, l1z)
         self._hps[:] = (hx, hy, hz)
         self._lpf2[:] = (m2x, m2y, m2z)
+
+    def _flag_replaced(self) -> None:
+        """Before the newest sample of a bypass run is delivered: the flags of those it
+        replaces unread (DA set; OR where DA was still set, section 3.8). One of them flags as
+        any number would: a further one only sets OR and ZYXOR, which the newest sets anyway
+        as it finds DA set."""
+        axes = self._axes
+        self._or |= self._da & axes
+        if self._zyxda:
+            self._zyxor = True
+        self._da |= axes
+        self._zyxda = True
 
     def _deliver(self, ox: float, oy: float, oz: float, ix: float = 0.0, iy: float = 0.0,
                  iz: float = 0.0) -> bool:
