@@ -54,11 +54,11 @@ def from_euler(pitch_rad: float, roll_rad: float, yaw_rad: float) -> Quaternion:
     nonzero term really is nonzero the component is those terms alone; otherwise (an angle of
     exactly 0, an underflow) the full product is evaluated, signs of zero included.
     """
-    half = yaw_rad / 2
+    half = yaw_rad / 2.0
     sy, cy = _sin(half), _cos(half)
-    half = pitch_rad / 2
+    half = pitch_rad / 2.0
     sp, cp = _sin(half), _cos(half)
-    half = roll_rad / 2
+    half = roll_rad / 2.0
     sr, cr = _sin(half), _cos(half)
     # Rz(yaw) Rx(pitch): (cy, 0, 0, sy)(cp, sp, 0, 0)
     x1, y1, z1 = cy * sp, sy * sp, sy * cp
@@ -89,14 +89,15 @@ def _from_euler_in_full(cy: float, sy: float, cp: float, sp: float, cr: float,
 
 
 def to_matrix(q: Quaternion) -> Matrix:
-    """``C_b^n`` of a unit quaternion (the paper's eq. 13); each product is formed once."""
+    """``C_b^n`` of a unit quaternion (the paper's eq. 13); each product is formed once, and
+    the constants are floats (the same numbers as the ints 1 and 2, without the conversion)."""
     w, x, y, z = q
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z
-    return ((1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)),
-            (2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)),
-            (2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)))
+    return ((1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)),
+            (2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)),
+            (2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)))
 
 
 def to_euler(q: Quaternion) -> tuple[float, float, float]:
