@@ -52,7 +52,8 @@ def from_euler(pitch_rad: float, roll_rad: float, yaw_rad: float) -> Quaternion:
     one or two nonzero terms plus terms with a zero factor (+-0). Adding +-0 to a nonzero
     partial sum leaves it unchanged, and a sum that cancels to +0 stays +0, so while every
     nonzero term really is nonzero the component is those terms alone; otherwise (an angle of
-    exactly 0, an underflow) the full product is evaluated, signs of zero included.
+    exactly 0, an underflow) the full product is evaluated, signs of zero included. (Angles are
+    finite numbers; a NaN gives NaNs either way, their sign bits unspecified.)
     """
     half = yaw_rad / 2.0
     sy, cy = _sin(half), _cos(half)
@@ -61,9 +62,8 @@ def from_euler(pitch_rad: float, roll_rad: float, yaw_rad: float) -> Quaternion:
     half = roll_rad / 2.0
     sr, cr = _sin(half), _cos(half)
     # Rz(yaw) Rx(pitch): (cy, 0, 0, sy)(cp, sp, 0, 0)
-    x1, y1, z1 = cy * sp, sy * sp, sy * cp
-    if x1 and y1 and z1:
-        w1 = cy * cp  # cos never returns 0, so this term is always nonzero
+    w1, x1, y1, z1 = cy * cp, cy * sp, sy * sp, sy * cp
+    if w1 and x1 and y1 and z1:
         # ... Ry(roll): (w1, x1, y1, z1)(cr, 0, sr, 0)
         ww, wy, xx, xz = w1 * cr, y1 * sr, x1 * cr, z1 * sr
         yw, yy, zx, zz = w1 * sr, y1 * cr, x1 * sr, z1 * cr
