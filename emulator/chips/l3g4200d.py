@@ -103,6 +103,7 @@ DEG_TO_RAD = math.pi / 180.0
 SETTLE_TIME_CONSTANTS = 16.0  # e^-16 ~ 1e-7: below 0.01 LSB of any full-scale step
 TEMPERATURE_PERIOD_NS = 1_000_000_000  # OUT_TEMP refresh, 1 Hz (section 3.7)
 PIN_NAMES = {"INT1": "INT1", "DRDY": "DRDY", "INT2": "DRDY"}
+PIN_SOURCES = I1_INT1 | I1_BOOT | I2_DRDY | I2_WTM | I2_ORUN | I2_EMPTY  # CTRL_REG3 routing
 INT2_POLARITY = ("fixed", "follows_h_lactive")
 
 
@@ -231,6 +232,10 @@ class L3G4200D(SensorChip):
         self._int1_pin: Pin | None = None  # the same pins, named
         self._drdy_pin: Pin | None = None
         self._pin_active = {"INT1": False, "DRDY": False}
+        self._int1_level: int | None = None  # the levels last driven (None: not yet driven)
+        self._drdy_level: int | None = None
+        # a CTRL_REG3 routing nothing whose inactive levels are driven (None: evaluate anew)
+        self._idle_c3: int | None = None
         self._int1_hold = False
         self._event: Event | None = None
         self._use_h = self._use_2 = False
@@ -696,6 +701,10 @@ class L3G4200D(SensorChip):
         int_on = self._int1.enabled
         k_ready = self._k_ready
         deliver = self._deliver
+        # bypass without INT1 events: each sample replaces the one before it in the OUT
+        # registers, so only the newest is delivered; those before it leave their flags
+        newest_only = not int_on and self._fifo.behaviour == FM_BYPASS
+        produced = 0
         px = py = pz = 0.0
         for k in range(k_from, k_to + 1):
             w = source(origin + k * period)
@@ -734,7 +743,10 @@ class L3G4200D(SensorChip):
             else:
                 ox, oy, oz = m2x, m2y, m2z
             if not int_on:
-                deliver(ox, oy, oz)
+                if newest_only:
+                    produced += 1
+                else:
+                    deliver(ox, oy, oz)
                 continue
             if int_sel == 0:
                 ix, iy, iz = l1x, l1y, l1z
@@ -744,9 +756,25 @@ class L3G4200D(SensorChip):
                 ix, iy, iz = m2x, m2y, m2z
             if deliver(ox, oy, oz, ix, iy, iz):
                 hx, hy, hz = l1x, l1y, l1z  # HPM = 11: an INT1 event resets the HPF
+        if produced:
+            if produced > 1:
+                self._flag_replaced()
+            deliver(ox, oy, oz)
         self._lpf1[:] = (l1x, l1y, l1z)
         self._hps[:] = (hx, hy, hz)
         self._lpf2[:] = (m2x, m2y, m2z)
+
+    def _flag_replaced(self) -> None:
+        """Before the newest sample of a bypass run is delivered: the flags of those it
+        replaces unread (DA set; OR where DA was still set, section 3.8). One of them flags as
+        any number would: a further one only sets OR and ZYXOR, which the newest sets anyway
+        as it finds DA set."""
+        axes = self._axes
+        self._or |= self._da & axes
+        if self._zyxda:
+            self._zyxor = True
+        self._da |= axes
+        self._zyxda = True
 
     def _deliver(self, ox: float, oy: float, oz: float, ix: float = 0.0, iy: float = 0.0,
                  iz: float = 0.0) -> bool:
@@ -807,6 +835,11 @@ class L3G4200D(SensorChip):
         key = PIN_NAMES[name]
         self._pins[key] = pin
         self._int1_pin, self._drdy_pin = self._pins.get("INT1"), self._pins.get("DRDY")
+        if key == "INT1":
+            self._int1_level = None
+        else:
+            self._drdy_level = None
+        self._idle_c3 = None
         pin.set_refresh(self.sync)
         pin.add_listen_hook(self._on_listen)
         self._pins_changed()
@@ -817,11 +850,46 @@ class L3G4200D(SensorChip):
         self._pins_changed()
 
     def _pins_changed(self) -> None:
-        """Drive the connected pins from the state; keep an event for the next possible edge."""
+        """Drive the connected pins from the state; keep an event for the next possible edge.
+
+        A pin is driven when its level differs from the one this chip drove last (the chip is
+        the only driver of its outputs, so the line keeps that level meanwhile). While
+        CTRL_REG3 routes nothing, both pins are inactive whatever the state: once their levels
+        for that CTRL_REG3 are driven, there is nothing to evaluate until it changes."""
         if not self._pins:
             return
         c3 = self.regs.values[CTRL_REG3]
+        int1, drdy = self._int1_pin, self._drdy_pin
+        if c3 != self._idle_c3:
+            self._drive_pins(c3, int1, drdy)
+        if (int1 is not None and int1.has_listeners) or (drdy is not None and drdy.has_listeners):
+            self._arm()
+
+    def _drive_pins(self, c3: int, int1: Pin | None, drdy: Pin | None) -> None:
+        """Set both pins' activity from the state and drive the levels that changed."""
+        if c3 & PIN_SOURCES:
+            int1_active, drdy_active = self._pin_sources_active(c3)
+            self._idle_c3 = None
+        else:  # nothing routed to either pin: both inactive
+            int1_active = drdy_active = False
+            self._idle_c3 = c3
+        pin_active = self._pin_active
+        pin_active["INT1"] = int1_active
+        pin_active["DRDY"] = drdy_active
         active_low = c3 & H_LACTIVE != 0
+        if int1 is not None:
+            level = 1 if int1_active != active_low else 0
+            if level != self._int1_level:
+                self._int1_level = level
+                int1.drive(level)
+        if drdy is not None:
+            level = 1 if drdy_active != (active_low and self._int2_follows) else 0
+            if level != self._drdy_level:
+                self._drdy_level = level
+                drdy.drive(level)
+
+    def _pin_sources_active(self, c3: int) -> tuple[bool, bool]:
+        """Whether INT1 and DRDY/INT2 are active for the sources CTRL_REG3 routes to them."""
         int1_active = ((c3 & I1_INT1 != 0 and (self._int1.ia or self._int1_hold))
                        or (c3 & I1_BOOT != 0 and self._boot_end_ns is not None))
         drdy_active = c3 & I2_DRDY != 0 and self._zyxda
@@ -829,23 +897,10 @@ class L3G4200D(SensorChip):
             wtm, ovrn, empty = self._fifo.flags()
             drdy_active = drdy_active or bool((c3 & I2_WTM and wtm) or (c3 & I2_ORUN and ovrn)
                                               or (c3 & I2_EMPTY and empty))
-        self._pin_active["INT1"] = int1_active
-        self._pin_active["DRDY"] = drdy_active
-        pin = self._int1_pin
-        if pin is not None:
-            pin.drive(int1_active ^ active_low)
-        pin = self._drdy_pin
-        if pin is not None:
-            pin.drive(drdy_active ^ (active_low and self._int2_follows))
-        self._arm()
+        return int1_active, drdy_active
 
     def _arm(self) -> None:
-        """With edge listeners, schedule a clock event at the next sample (or the end of boot)."""
-        for pin in self._pins.values():
-            if pin.has_listeners:
-                break
-        else:
-            return
+        """Someone listens for edges: keep a clock event at the next sample (or end of boot)."""
         due: int | None = None
         if self._producing:
             due = self._origin_ns + (self._k + 1) * self._period_ns
