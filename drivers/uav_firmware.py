@@ -166,6 +166,12 @@ def _norm(v: tuple[float, float, float]) -> float:
     return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
 
 
+def _clipped(raw: tuple[float, float, float] | None, limit: int) -> bool:
+    """Whether a sensor's mean reached its full-scale code on some axis."""
+    return raw is not None and (abs(raw[0]) >= limit or abs(raw[1]) >= limit
+                                or abs(raw[2]) >= limit)
+
+
 def _within(value: float, bounds: tuple[float, float]) -> bool:
     return bounds[0] <= value <= bounds[1]
 
@@ -329,13 +335,12 @@ class UAVFirmware:
                                                                       MAG_PLAUSIBLE_GAUSS))
         if stale_a or stale_g or stale_m:
             status |= Status.STALE
-        saturated = (a_raw is not None and any(abs(v) >= ACCEL_SATURATION_LSB for v in a_raw)) \
-            or (g_raw is not None and any(abs(v) >= GYRO_SATURATION_LSB for v in g_raw))
-        if saturated:  # a clipped accelerometer misleads the tilt: fuse the gyro alone
+        accel_clipped = _clipped(a_raw, ACCEL_SATURATION_LSB)
+        if accel_clipped or _clipped(g_raw, GYRO_SATURATION_LSB):
+            # a clipped accelerometer misleads the tilt: fuse the gyro alone
             self.faults.saturated += 1
             status |= Status.SATURATED
-            ok_a = ok_a and not (a_raw is not None and any(
-                abs(v) >= ACCEL_SATURATION_LSB for v in a_raw))
+            ok_a = ok_a and not accel_clipped
         for name, ok in (("accel", ok_a), ("gyro", ok_g), ("mag", ok_m)):
             if not ok:
                 status |= FAULT_BITS[name]
@@ -369,6 +374,7 @@ class UAVFirmware:
         record = FrameRecord(
             self.seq, timing, t_acq - start, t_fuse - t_acq, t_tx - t_fuse, read_times,
             (pitch, roll, yaw), q, int(status), tx_ok, retransmits, gyro,
-            tuple(v / ACCEL_FULL_RES_LSB_PER_G for v in a), m_gauss or zero)
+            (a[0] / ACCEL_FULL_RES_LSB_PER_G, a[1] / ACCEL_FULL_RES_LSB_PER_G,
+             a[2] / ACCEL_FULL_RES_LSB_PER_G), m_gauss or zero)
         self.seq = (self.seq + 1) % telemetry.SEQ_MODULUS
         return record
