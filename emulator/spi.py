@@ -11,7 +11,9 @@ reversed. That is what silicon shows, and the bus reports it to the misuse log o
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Protocol
 
 from .clock import VirtualClock
@@ -34,6 +36,15 @@ class SPITarget(Protocol):
         """Chip select went high: the frame ended."""
 
 
+# A device may also take a whole one-exchange frame in one call (optional, found by name):
+# ``spi_frame(data, clock, start_ns, end_ns) -> bytes`` does what ``spi_select()``, then
+# ``spi_exchange(data)`` at ``start_ns`` (``clock.now_ns``), then the bus setting
+# ``clock.now_ns = end_ns``, then ``spi_deselect()`` would do. The bus calls it only when no
+# clock event falls due before ``end_ns``; the device must not schedule one inside the frame
+# before its CSN-rise part (SPIBus.transfer).
+FrameCall = Callable[[bytes, VirtualClock, int, int], bytes]
+
+
 @dataclass
 class _Slot:
     device: SPITarget
@@ -42,6 +53,8 @@ class _Slot:
     mismatch_reported: bool = False
     # the bus's mode and bit order are the device's own (set by SPIBus whenever either changes)
     direct: bool = False
+    # the device's one-call frame, or None (set whenever the slot's device is set)
+    frame: FrameCall | None = None
 
 
 def _sampling_edge(mode: int) -> int:
@@ -108,7 +121,7 @@ class SPIBus:
         if cs in self._slots:
             raise ConfigError("cs", cs, f"a free chip select on {self.name}")
         check_choice("mode", mode, (0, 1, 2, 3))
-        slot = self._slots[cs] = _Slot(device, mode, lsb_first)
+        slot = self._slots[cs] = _Slot(device, mode, lsb_first, frame=_frame_call(device))
         self._mark_direct(slot)
 
     def attached(self, cs: int) -> SPITarget:
@@ -121,7 +134,9 @@ class SPIBus:
         """Put ``device`` on chip select ``cs`` in place of what is there (a fault wrapping it);
         returns the device it replaces. Mode and bit order stay the slot's."""
         previous = self.attached(cs)
-        self._slots[cs].device = device
+        slot = self._slots[cs]
+        slot.device = device
+        slot.frame = _frame_call(device)
         return previous
 
     @property
@@ -178,11 +193,14 @@ class SPIBus:
     def transfer(self, cs: int, data: bytes) -> bytes:
         """One whole frame: select, exchange ``data``, deselect.
 
-        The firmware's every command, so it has a fast path: :meth:`select`, :meth:`exchange`
-        and :meth:`deselect` in one body, for a wired chip select with nothing else selected,
-        no set-up time, no log and the device's own mode and bit order (the device sees the
-        same calls with the same bytes at the same times); the exchange's time is spent by
-        stepping ``now_ns`` while it ends before the clock's horizon, as ``advance`` would.
+        The firmware's every command, so it has fast paths, for a wired chip select with
+        nothing else selected, no set-up time, no log and the device's own mode and bit order.
+        A device with a one-call frame (``spi_frame``, above) gets the frame in that call when
+        no clock event falls due before the frame ends: nothing outside the device can act
+        between its instants then. Otherwise :meth:`select`, :meth:`exchange` and
+        :meth:`deselect` run in one body (the device sees the same calls with the same bytes at
+        the same times), the exchange's time spent by stepping ``now_ns`` while it ends before
+        the clock's horizon, as ``advance`` would.
         """
         slot = self._slots.get(cs)
         if slot is None or not slot.direct or self._selected is not None or self.cs_setup_ns \
@@ -192,15 +210,28 @@ class SPIBus:
                 return self.exchange(data)
             finally:
                 self.deselect()
+        mosi = bytes(data)
+        clock = self.clock
+        frame = slot.frame
+        if frame is not None:
+            ps = self._carry_ps + len(mosi) * self._byte_ps
+            start = clock.now_ns
+            end = start + ps // 1000
+            if end < clock.horizon_ns:
+                self._selected = cs
+                try:
+                    miso = frame(mosi, clock, start, end)
+                finally:
+                    self._selected = None
+                self._carry_ps = ps % 1000
+                return miso
         device = slot.device
         self._selected = cs
         device.spi_select()
         try:
-            mosi = bytes(data)
             miso = bytes(device.spi_exchange(mosi))
             ps = self._carry_ps + len(mosi) * self._byte_ps
             self._carry_ps = ps % 1000
-            clock = self.clock
             t = clock.now_ns + ps // 1000
             if t < clock.horizon_ns:
                 clock.now_ns = t
@@ -245,17 +276,23 @@ class SPIBus:
         return data
 
 
-class SPIDeviceHandle:
-    """One chip select of a bus, as the firmware sees it (HAL ``SPIDevice``)."""
+def _frame_call(device: SPITarget) -> FrameCall | None:
+    return getattr(device, "spi_frame", None)
 
-    __slots__ = ("bus", "cs")
+
+class SPIDeviceHandle:
+    """One chip select of a bus, as the firmware sees it (HAL ``SPIDevice``).
+
+    ``transfer(data)`` is ``bus.transfer(cs, data)``, bound once (a partial, which calls it
+    without a Python frame of its own).
+    """
+
+    __slots__ = ("bus", "cs", "transfer")
 
     def __init__(self, bus: SPIBus, cs: int) -> None:
         self.bus = bus
         self.cs = cs
-
-    def transfer(self, data: bytes) -> bytes:
-        return self.bus.transfer(self.cs, data)
+        self.transfer: Callable[[bytes], bytes] = partial(bus.transfer, cs)
 
     def select(self) -> None:
         self.bus.select(self.cs)

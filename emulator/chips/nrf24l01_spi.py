@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 from . import nrf24l01_regs as r
 
 if TYPE_CHECKING:
+    from ..clock import VirtualClock
     from .nrf24l01 import NRF24L01
 
 _IDLE, _READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD, _ACTIVATE, _IGNORE, _WIDTH = range(8)
@@ -47,6 +48,8 @@ def _kind(cmd: int) -> int:
 
 
 _KIND_OF = tuple(_kind(cmd) for cmd in range(256))
+# the kinds a one-call frame carries out in line (NRF24L01Port.spi_frame)
+_FRAME_KINDS = frozenset((_READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD))
 
 
 def _zeros(n: int) -> bytes:
@@ -118,6 +121,51 @@ class NRF24L01Port:
             self.chip.load_payload(self._cmd, bytes(self._wbuf))
         elif kind == _READ_PAYLOAD and self._pos:
             self.chip.pop_rx_payload()
+
+    def spi_frame(self, data: bytes, clock: VirtualClock, start_ns: int, end_ns: int) -> bytes:
+        """A whole one-exchange frame in one call (``emulator.spi``): what :meth:`spi_select`,
+        :meth:`spi_exchange` at ``start_ns``, the bus's step of ``clock.now_ns`` to ``end_ns``
+        and :meth:`spi_deselect` do, for a bus that has checked that no clock event falls due
+        before ``end_ns``. An exchange only reads (what it clocks in waits for the next
+        exchange or for CSN), so nothing can fall due inside the frame either.
+
+        Register writes and reads, payload writes and payload reads with data bytes -- every
+        command a packet needs -- run here in line, in the general path's order; the other
+        commands, a chip on another clock, and a frame without data bytes take the three calls.
+        The per-frame scratch (``_cmd``, ``_reg``, ``_pos``, ``_out``, ``_wbuf``, ``_x_bytes``)
+        is not kept: each frame sets it afresh before reading it.
+        """
+        chip = self.chip
+        n = len(data)
+        kind = _KIND_OF[data[0]] if n > 1 else _IDLE
+        if kind not in _FRAME_KINDS or clock is not chip.clock or self._pending is not None:
+            self.spi_select()
+            miso = self.spi_exchange(data)
+            clock.now_ns = end_ns
+            self.spi_deselect()
+            return miso
+        cmd = data[0]
+        status = _BYTES[self._values[r.STATUS]]
+        if kind in _READ_KINDS:  # the register or the payload, 0x00 past its end
+            out = (chip.register_bytes(cmd & r.REGISTER_MASK) if kind == _READ
+                   else chip.rx_head_payload())[:n - 1]
+            miso = status + out + _zeros(n - 1 - len(out)) if len(out) < n - 1 else status + out
+        else:  # MISO is 0x00 during written data bytes
+            miso = status + _zeros(n - 1)
+        clock.now_ns = end_ns
+        if (end_ns - start_ns) * 1000 + 1000 < n * self._min_byte_ps:
+            self._x_start = start_ns
+            self._x_bytes = n
+            self._too_fast(end_ns)
+        self._x_start = None
+        self._kind = _IDLE
+        if kind == _WRITE_REG:
+            chip.write_register_bytes(cmd & r.REGISTER_MASK, 0, data[1:])
+        elif kind == _WRITE_PAYLOAD:
+            chip.load_payload(cmd, data[1:])
+        elif kind == _READ_PAYLOAD:
+            chip.pop_rx_payload()
+        return miso
 
     # -- commands ---------------------------------------------------------------------------------
     def _begin(self, cmd: int) -> None:
