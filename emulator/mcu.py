@@ -33,6 +33,7 @@ from .errors import ConfigError, check_choice
 from .opcount import CALL_OPS, CONVERSION_OPS, INT_OPS, OP_NAMES, REAL_OPS, OpCounts
 
 T = TypeVar("T")
+_REAL = (int, float)
 Cycles = tuple[float, float]  # (0 wait states, 2 wait states)
 
 
@@ -378,22 +379,34 @@ class MCU:
         if ps is None:
             ps = self._lookup(routine)
         trace = self.trace
-        start = self.clock.now_ns if trace is not None else 0
+        clock = self.clock
+        start = clock.now_ns if trace is not None else 0
         try:
             return fn(*args)
         finally:
-            ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
-            self.clock.advance(ns)
+            ps += self._carry_ps
+            self._carry_ps = ps % 1000
+            t = clock.now_ns + ps // 1000
+            if t < clock.horizon_ns:  # nothing falls due: all advance would do (clock.py)
+                clock.now_ns = t
+            else:
+                clock.advance(ps // 1000)
             if trace is not None:
-                trace.append((routine, start, self.clock.now_ns - start))
+                trace.append((routine, start, clock.now_ns - start))
 
     # -- HAL Delay and Clock --------------------------------------------------------------------
     def delay_us(self, us: float) -> None:
         """SysTick busy-wait: ``us`` microseconds plus the fixed cost of the call."""
-        if not isinstance(us, int | float) or isinstance(us, bool) or not us >= 0:
+        if not isinstance(us, _REAL) or isinstance(us, bool) or not us >= 0:
             raise ConfigError("us", us, "a delay >= 0 microseconds")
-        ns, self._carry_ps = divmod(self._carry_ps + round(us * 1e6) + self._delay_call_ps, 1000)
-        self.clock.advance(ns)
+        ps = self._carry_ps + round(us * 1e6) + self._delay_call_ps
+        self._carry_ps = ps % 1000
+        clock = self.clock
+        t = clock.now_ns + ps // 1000
+        if t < clock.horizon_ns:  # nothing falls due: all advance would do (clock.py)
+            clock.now_ns = t
+        else:
+            clock.advance(ps // 1000)
 
     def delay_call_ps(self, us: float) -> int:
         """Duration of one ``delay_us(us)`` call in picoseconds (what the bus models sum)."""
