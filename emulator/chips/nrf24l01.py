@@ -446,12 +446,13 @@ class NRF24L01(RegisterChip):
         return s
 
     # -- STATUS, FIFO_STATUS and the IRQ pin ------------------------------------------------------
-    def _refresh(self) -> None:
-        """STATUS, FIFO_STATUS and the IRQ pin after a change of flags, FIFOs or masks."""
+    def _refresh(self, raised: int = 0) -> None:
+        """STATUS, FIFO_STATUS and the IRQ pin after a change of flags, FIFOs or masks; the
+        STATUS flags in ``raised`` are set first (an event of the radio: RX_DR, TX_DS, MAX_RT)."""
         v = self._values
         rx = self._rx_fifo
         tx_level = len(self._tx_fifo)
-        flags = v[STATUS] & STATUS_FLAGS
+        flags = (v[STATUS] | raised) & STATUS_FLAGS
         v[STATUS] = flags | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY) | (tx_level >= FIFO_DEPTH)
         v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
         level = 0 if flags & ~v[CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
@@ -459,10 +460,6 @@ class NRF24L01(RegisterChip):
             self._irq_level = level
             if self._irq_pin is not None:
                 self._irq_pin.drive(level)
-
-    def _set_flags(self, flags: int) -> None:
-        self._values[r.STATUS] |= flags
-        self._refresh()
 
     # -- FIFO commands (called by the SPI front end) ----------------------------------------------
     def rx_head_payload(self) -> bytes:
@@ -685,7 +682,7 @@ class NRF24L01(RegisterChip):
             self._tx_entry = None
             self._phase = _STANDBY_I
             self.stats.max_rt += 1
-            self._set_flags(r.MAX_RT)
+            self._refresh(raised=r.MAX_RT)
             return
         v[r.OBSERVE_TX] = observe + 1
         self.stats.retransmits += 1
@@ -699,7 +696,7 @@ class NRF24L01(RegisterChip):
         if not self._reuse and fifo and fifo[0] is entry:
             del fifo[0]
         self._phase = _STANDBY_I
-        self._set_flags(r.TX_DS)
+        self._refresh(raised=r.TX_DS)
         self._leave_standby()
 
     def _receive_ack(self, packet: AirPacket, bits: bytes) -> None:
@@ -817,7 +814,7 @@ class NRF24L01(RegisterChip):
     def _store(self, pipe: int, payload: bytes) -> None:
         self._rx_fifo.append((pipe, payload))
         self.stats.received += 1
-        self._set_flags(r.RX_DR)
+        self._refresh(raised=r.RX_DR)
 
     def _schedule_ack(self, pipe: int, pid: int) -> None:
         now = self.clock.now_ns

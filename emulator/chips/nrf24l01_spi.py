@@ -151,7 +151,7 @@ class NRF24L01Port:
                    else chip.rx_head_payload())[:n - 1]
             miso = status + out + _zeros(n - 1 - len(out)) if len(out) < n - 1 else status + out
         else:  # MISO is 0x00 during written data bytes
-            miso = status + _zeros(n - 1)
+            miso = status + (_ZEROS[:n - 1] if n - 1 <= _ZEROS_LEN else bytes(n - 1))
         clock.now_ns = end_ns
         if (end_ns - start_ns) * 1000 + 1000 < n * self._min_byte_ps:
             self._x_start = start_ns
