@@ -322,7 +322,9 @@ class RadioChannel:
     # -- the air ------------------------------------------------------------------------------
     def transmit(self, packet: AirPacket) -> None:
         """Carry ``packet`` to every other attached radio; each receives it at ``packet.end_ns``."""
-        sender = self._node(packet.sender, "packet.sender")
+        sender = self._node_of.get(id(packet.sender))
+        if sender is None:
+            sender = self._node(packet.sender, "packet.sender")  # (raises)
         if packet.data_rate_bps not in self._model.sensitivity_dbm:
             raise ConfigError("packet.data_rate_bps", packet.data_rate_bps,
                               f"one of {sorted(self._model.sensitivity_dbm)}")
@@ -336,6 +338,7 @@ class RadioChannel:
         now_ns = self.clock.now_ns
         due_ns = end_ns if end_ns > now_ns else now_ns
         rf_channel = packet.rf_channel
+        tx_power_dbm = packet.tx_power_dbm
         for node in self._nodes:
             if node is sender:
                 continue
@@ -348,8 +351,10 @@ class RadioChannel:
             if fading is None:
                 fading = self._fading_of(key, rf_channel)
             gain = fading.power_gain(packet.start_ns)
-            power = (self._mean_rx_power_dbm(packet.tx_power_dbm, distance, rf_channel)
-                     + 10.0 * math.log10(max(gain, 1e-300)))
+            mean = self._mean_power.get((tx_power_dbm, distance, rf_channel))
+            if mean is None:
+                mean = self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
+            power = mean + 10.0 * math.log10(max(gain, 1e-300))
             arrival = _Arrival(packet, sender, power)
             node.arrivals.append(arrival)
             self.clock.schedule_at(due_ns, self._deliver, node, arrival)
@@ -368,10 +373,13 @@ class RadioChannel:
         rate = packet.data_rate_bps
         start_ns = packet.start_ns
         end_ns = start_ns + packet.duration_ns
-        mask = noise_error_mask(errors, nbits, total,
-                                model.bit_error_rate(arrival.power_dbm, rate))
-        spans = self._occupancy_of(node, packet.rf_channel).busy_spans(start_ns, end_ns,
-                                                                       forget_ns)
+        # the model's BER (ChannelModel.bit_error_rate), without the method's call
+        ber = bit_error_rate(arrival.power_dbm, model.sensitivity_dbm[rate], model.sensitivity_ber)
+        mask = noise_error_mask(errors, nbits, total, ber)
+        occupancy = node.occupancy.get(packet.rf_channel)
+        if occupancy is None:
+            occupancy = self._occupancy_of(node, packet.rf_channel)
+        spans = occupancy.busy_spans(start_ns, end_ns, forget_ns)
         if spans:
             self.stats.interference_hits += 1
         capture_db = model.capture_ratio_db[rate]

@@ -26,15 +26,27 @@ class UniformDraws:
     def uniform(self) -> float:
         """One draw in [0, 1)."""
         i = self._i
-        if i >= len(self._buf):
-            self._buf = self._rng.random(self._block).tolist()
+        buf = self._buf
+        if i >= len(buf):
+            buf = self._refill()
             i = 0
         self._i = i + 1
-        return self._buf[i]
+        return buf[i]
 
     def open_uniform(self) -> float:
-        """One draw in (0, 1]: safe to take the logarithm of."""
-        return 1.0 - self.uniform()
+        """One draw in (0, 1]: safe to take the logarithm of (1 - :meth:`uniform`, the same
+        draw from the same stream, without a second call)."""
+        i = self._i
+        buf = self._buf
+        if i >= len(buf):
+            buf = self._refill()
+            i = 0
+        self._i = i + 1
+        return 1.0 - buf[i]
+
+    def _refill(self) -> list[float]:
+        self._buf = self._rng.random(self._block).tolist()
+        return self._buf
 
     def bits(self, count: int) -> int:
         """A non-negative integer of ``count`` independent fair random bits."""

@@ -52,15 +52,13 @@ class FadingProcess:
         self._re = 0.0
         self._im = 0.0
 
-    def _innovation(self) -> tuple[float, float]:
-        """One CN(0, 1) draw: |w|^2 is exponential with mean 1, the phase uniform."""
-        r = math.sqrt(-math.log(self._draws.open_uniform()))
-        phase = 2.0 * math.pi * self._draws.uniform()
-        return r * math.cos(phase), r * math.sin(phase)
-
     def power_gain(self, time_ns: float) -> float:
         """g = |a|^2 for a packet at ``time_ns`` (mean 1 over time)."""
-        w_re, w_im = self._innovation()
+        # the innovation, one CN(0, 1) draw: |w|^2 is exponential with mean 1, the phase uniform
+        draws = self._draws
+        r = math.sqrt(-math.log(draws.open_uniform()))
+        phase = 2.0 * math.pi * draws.uniform()
+        w_re, w_im = r * math.cos(phase), r * math.sin(phase)
         last = self._last_ns
         if last is not None and self._coherence_ns > 0.0:
             rho = math.exp(-abs(time_ns - last) / self._coherence_ns)

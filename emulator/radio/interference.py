@@ -66,10 +66,13 @@ class OccupancyProcess:
             return []
         if forget_before_ns > self._horizon_ns:
             self._jump(forget_before_ns)
-        self._extend(end_ns)
+        if self._horizon_ns <= end_ns:
+            self._extend(end_ns)
         spans = self._spans
         while spans and spans[0][1] < forget_before_ns:
             spans.popleft()
+        if not spans:  # (most packets: the channel is busy a small fraction of the time)
+            return []
         return [span for span in spans if span[1] > start_ns and span[0] < end_ns]
 
 
