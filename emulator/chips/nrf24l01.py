@@ -751,7 +751,8 @@ class NRF24L01(RegisterChip):
         cfg = self._settings or self._config()
         if packet.rf_channel != cfg.channel:
             return
-        cut = self._cut_at(packet)
+        # (_cut_at's own first test, without its call: most senders never cut a packet)
+        cut = self._cut_at(packet) if getattr(packet.sender, "_cuts", None) else None
         if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
             self._detect_power(packet.start_ns, packet.end_ns if cut is None else cut)
         start = packet.start_ns
