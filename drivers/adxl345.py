@@ -120,6 +120,17 @@ class _I2CRegisters:
     def read(self, reg: int, length: int) -> bytes:
         return self.i2c.write_read(self.address, ONE_BYTE[reg], length)
 
+    def read_six_singly(self, reg: int) -> bytes:
+        """Six registers from ``reg`` on in six one-register reads, in address order (the
+        master's ``write_read`` called directly: the per-register read of every sample)."""
+        write_read, address = self.i2c.write_read, self.address
+        return b"".join((write_read(address, ONE_BYTE[reg], 1),
+                         write_read(address, ONE_BYTE[reg + 1], 1),
+                         write_read(address, ONE_BYTE[reg + 2], 1),
+                         write_read(address, ONE_BYTE[reg + 3], 1),
+                         write_read(address, ONE_BYTE[reg + 4], 1),
+                         write_read(address, ONE_BYTE[reg + 5], 1)))
+
     def write(self, reg: int, data: bytes) -> None:
         self.i2c.write(self.address, bytes((reg,)) + data)
 
@@ -137,6 +148,10 @@ class _SPIRegisters:
     def read(self, reg: int, length: int) -> bytes:
         cmd = SPI_READ | (SPI_MULTI_BYTE if length > 1 else 0) | reg
         return bytes(self.spi.transfer(bytes((cmd,)) + bytes(length))[1:])
+
+    def read_six_singly(self, reg: int) -> bytes:
+        """Six registers from ``reg`` on in six one-register frames, in address order."""
+        return b"".join([self.read(r, 1) for r in range(reg, reg + 6)])
 
     def write(self, reg: int, data: bytes) -> None:
         cmd = (SPI_MULTI_BYTE if len(data) > 1 else 0) | reg
@@ -358,10 +373,8 @@ class ADXL345Driver:
         ``per_register`` reads the six data registers in six transactions instead, as the
         GY-80 demo firmware does (not coherent: section 5.3 asks for a multi-byte read).
         """
-        if per_register:  # six transactions in address order (unrolled)
-            read, r = self._regs.read, REG_DATAX0
-            return self._decode(b"".join((read(r, 1), read(r + 1, 1), read(r + 2, 1),
-                                          read(r + 3, 1), read(r + 4, 1), read(r + 5, 1))))
+        if per_register:  # six transactions in address order
+            return self._decode(self._regs.read_six_singly(REG_DATAX0))
         return self._decode(self._regs.read(REG_DATAX0, 6))
 
     def read_g(self) -> Vector:

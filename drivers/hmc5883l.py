@@ -14,6 +14,7 @@ the paper's min/max calibration (eq. 5-7 with the corrected eq. 6, NOTES.md §2 
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -21,6 +22,7 @@ from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster
 
 ADDRESS = 0x1E
 IDENTIFICATION = b"H43"
+_UNPACK_XZY = struct.Struct(">hhh").unpack  # the data registers: X, Z, Y big-endian (§2.4)
 
 REG_CRA, REG_CRB, REG_MR = 0x00, 0x01, 0x02
 REG_DATA, REG_SR, REG_IRA = 0x03, 0x09, 0x0A
@@ -289,15 +291,17 @@ class HMC5883LDriver:
         The registers hold X, Z, Y, each big-endian two's complement (§2.4). ``per_register``
         reads them in six single-byte transactions, as the GY-80 demo firmware does.
         """
-        if per_register:  # six transactions in address order (unrolled)
-            read, r = self.read_registers, REG_DATA
-            d = b"".join((read(r, 1), read(r + 1, 1), read(r + 2, 1), read(r + 3, 1),
-                          read(r + 4, 1), read(r + 5, 1)))
+        if per_register:  # six transactions in address order (read_registers, unrolled)
+            write_read, a = self.i2c.write_read, self.address
+            d = b"".join((write_read(a, ONE_BYTE[REG_DATA], 1),
+                          write_read(a, ONE_BYTE[REG_DATA + 1], 1),
+                          write_read(a, ONE_BYTE[REG_DATA + 2], 1),
+                          write_read(a, ONE_BYTE[REG_DATA + 3], 1),
+                          write_read(a, ONE_BYTE[REG_DATA + 4], 1),
+                          write_read(a, ONE_BYTE[REG_DATA + 5], 1)))
         else:
             d = self.read_registers(REG_DATA, 6)
-        x = (d[0] << 8 | d[1]) - ((d[0] & 0x80) << 9)
-        z = (d[2] << 8 | d[3]) - ((d[2] & 0x80) << 9)
-        y = (d[4] << 8 | d[5]) - ((d[4] & 0x80) << 9)
+        x, z, y = _UNPACK_XZY(d)
         return x, y, z
 
     def read_sample(self) -> MagSample:

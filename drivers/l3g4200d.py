@@ -13,6 +13,7 @@ section 10); it refuses an L3G4200D, as the L3G4200D driver refuses an L3GD20.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -25,6 +26,8 @@ FIFO_CTRL_REG, FIFO_SRC_REG = 0x2E, 0x2F
 ZYXDA = 0x08
 I2C_AUTO_INCREMENT = 0x80
 SPI_READ, SPI_MULTI = 0x80, 0x40
+_UNPACK_LITTLE = struct.Struct("<hhh").unpack
+_UNPACK_BIG = struct.Struct(">hhh").unpack
 
 FULL_SCALE_CODES = {250: 0b00, 500: 0b01, 2000: 0b10}
 SENSITIVITY_DPS = {250: 8.75e-3, 500: 17.5e-3, 2000: 70e-3}  # section 5.4
@@ -107,6 +110,18 @@ class _I2CRegisters:
         sub = reg | I2C_AUTO_INCREMENT if length > 1 else reg
         return self.i2c.write_read(self.address, ONE_BYTE[sub], length)
 
+    def read_six_singly(self, reg: int) -> bytes:
+        """Six registers from ``reg`` on in six one-register reads (no auto-increment bit), in
+        address order (the master's ``write_read`` called directly: the per-register read of
+        every sample)."""
+        write_read, address = self.i2c.write_read, self.address
+        return b"".join((write_read(address, ONE_BYTE[reg], 1),
+                         write_read(address, ONE_BYTE[reg + 1], 1),
+                         write_read(address, ONE_BYTE[reg + 2], 1),
+                         write_read(address, ONE_BYTE[reg + 3], 1),
+                         write_read(address, ONE_BYTE[reg + 4], 1),
+                         write_read(address, ONE_BYTE[reg + 5], 1)))
+
     def write(self, reg: int, data: bytes) -> None:
         sub = reg | I2C_AUTO_INCREMENT if len(data) > 1 else reg
         self.i2c.write(self.address, bytes((sub,)) + data)
@@ -124,6 +139,10 @@ class _SPIRegisters:
     def read(self, reg: int, length: int) -> bytes:
         cmd = SPI_READ | (SPI_MULTI if length > 1 else 0) | reg
         return bytes(self.spi.transfer(bytes((cmd,)) + bytes(length))[1:])
+
+    def read_six_singly(self, reg: int) -> bytes:
+        """Six registers from ``reg`` on in six one-register frames, in address order."""
+        return b"".join([self.read(r, 1) for r in range(reg, reg + 6)])
 
     def write(self, reg: int, data: bytes) -> None:
         cmd = (SPI_MULTI if len(data) > 1 else 0) | reg
@@ -295,10 +314,9 @@ class L3G4200DDriver:
                 waited_us += poll_us
 
     def _decode(self, data: bytes) -> RawTriple:
-        order = "big" if self._ctrl4 & 0x40 else "little"
-        return (int.from_bytes(data[0:2], order, signed=True),
-                int.from_bytes(data[2:4], order, signed=True),
-                int.from_bytes(data[4:6], order, signed=True))
+        """Three signed 16-bit words, big-endian when CTRL_REG4's BLE bit is set (section
+        3.4)."""
+        return (_UNPACK_BIG if self._ctrl4 & 0x40 else _UNPACK_LITTLE)(data)
 
     def read_raw(self, per_register: bool = False) -> RawTriple:
         """One X, Y, Z sample in LSB: one 6-byte read from OUT_X_L with auto-increment.
@@ -306,10 +324,8 @@ class L3G4200DDriver:
         ``per_register`` reads OUT_X_L..OUT_Z_H in six single-byte transactions (without the
         auto-increment bit), as the GY-80 demo firmware does; BDU keeps them coherent.
         """
-        if per_register:  # six transactions in address order (unrolled)
-            read, r = self._regs.read, OUT_X_L
-            return self._decode(b"".join((read(r, 1), read(r + 1, 1), read(r + 2, 1),
-                                          read(r + 3, 1), read(r + 4, 1), read(r + 5, 1))))
+        if per_register:  # six transactions in address order
+            return self._decode(self._regs.read_six_singly(OUT_X_L))
         return self._decode(self._regs.read(OUT_X_L, 6))
 
     def read_dps(self, corrected: bool = True) -> Triple:

@@ -241,10 +241,6 @@ class UAVFirmware:
         self._window = {name: deque(maxlen=n) for name in SENSORS} if n else {}
 
     # -- one frame ------------------------------------------------------------------------------
-    def _read(self, sensor: Any) -> Callable[[], tuple[int, int, int]]:
-        per_register = self.settings.acquisition.read_mode == "single_register"
-        return lambda: sensor.read_raw(per_register)
-
     def _acquire(self) -> tuple[tuple[tuple, tuple, tuple], tuple[int, int, int], int]:
         plan = self.settings.acquisition
         clock = self.clock
@@ -253,6 +249,7 @@ class UAVFirmware:
         if plan.mag_mode == "single":
             self.mag.set_mode("single")  # trigger this frame's conversion
             triggered = clock.monotonic_ns()
+        per_register = plan.read_mode == "single_register"
         means = []
         times = []
         for index, (name, sensor) in enumerate(zip(SENSORS, (self.accel, self.gyro, self.mag),
@@ -261,9 +258,9 @@ class UAVFirmware:
                 remaining = HMC5883L_CONVERSION_US - (clock.monotonic_ns() - triggered) / 1000
                 if remaining > 0:
                     self.delay.delay_us(remaining)
-            read = self._read(sensor)
             t0 = clock.monotonic_ns()
-            samples, recovered = self._read_with_retry(name, read, plan.mean_samples[index])
+            samples, recovered = self._read_with_retry(name, sensor.read_raw, per_register,
+                                                       plan.mean_samples[index])
             if recovered:
                 status |= Status.BUS_RECOVERED
             times.append((t0 + clock.monotonic_ns()) // 2)
@@ -278,13 +275,14 @@ class UAVFirmware:
             means.append(run("mean_filter", mean_filter, samples))
         return (means[0], means[1], means[2]), (times[0], times[1], times[2]), status
 
-    def _read_with_retry(self, name: str, read: Callable[[], tuple[int, int, int]],
-                         count: int) -> tuple[list | None, bool]:
-        """Read ``count`` samples; on a bus error recover the bus and retry (limited)."""
+    def _read_with_retry(self, name: str, read_raw: Callable[[bool], tuple[int, int, int]],
+                         per_register: bool, count: int) -> tuple[list | None, bool]:
+        """Read ``count`` samples with ``read_raw(per_register)``; on a bus error recover the
+        bus and retry (limited)."""
         recovered = False
         for attempt in range(READ_RETRIES + 1):
             try:
-                return [read() for _ in range(count)], recovered
+                return [read_raw(per_register) for _ in range(count)], recovered
             except OSError:
                 self.faults.read_errors[name] += 1
                 if attempt < READ_RETRIES and self.bus_recovery is not None:
