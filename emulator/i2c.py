@@ -207,7 +207,8 @@ class I2CBus:
                  name: str = "i2c") -> None:
         self.clock = clock
         self.name = name
-        self._register_read_spans: dict[int, tuple[int, int, int, int]] = {}
+        # (read length, ps carried in) -> the one-call read's instants; see write_read
+        self._register_read_instants: dict[int, tuple[int, int, int, int]] = {}
         self.timing = timing or I2CTiming.hardware(100_000)
         self.devices: dict[int, I2CTarget] = {}
         self.log: list[I2CTransaction] | None = None
@@ -239,7 +240,7 @@ class I2CBus:
     @timing.setter
     def timing(self, timing: I2CTiming) -> None:
         self._timing = timing
-        self._register_read_spans = {}
+        self._register_read_instants = {}
 
     def set_timing(self, timing: I2CTiming) -> None:
         self.timing = timing
@@ -436,11 +437,12 @@ class I2CBus:
         logged, no fault is installed and no clock event falls due before the transaction
         ends: then nothing outside the device can change between the transaction's instants,
         and the device takes the whole read in one call, made at the instant :meth:`transfer`
-        ACKs the address, reading at the instant :meth:`transfer` reads (the spans to both
-        and to the end come precomputed per read length). Its results, duration, device
-        state and misuse reports are those of :meth:`transfer`, which takes every other case;
-        only STOP reaches the device with the read rather than after the data bytes. A NACKed
-        address ends the transaction as :meth:`transfer` ends it.
+        ACKs the address, reading at the instant :meth:`transfer` reads (the instants of both
+        and of the end come precomputed per read length and remainder carried in). Its
+        results, duration, device state and misuse reports are those of :meth:`transfer`,
+        which takes every other case; only STOP reaches the device with the read rather than
+        after the data bytes. A NACKed address ends the transaction as :meth:`transfer` ends
+        it.
         """
         device = self.devices.get(address)
         try:
@@ -450,40 +452,46 @@ class I2CBus:
         if read_register is None or self.log is not None or self.faults is not None \
                 or len(data) != 1 or length <= 0:
             return self.transfer(((address, data), (address, length)))[0]
-        spans = self._register_read_spans.get(length)
-        if spans is None:
-            spans = self._register_read_spans[length] = self._register_read_spans_of(length)
-        address_ps, read_ps, end_ps, stop_ps = spans
+        carry = self._carry_ps
+        key = length * 1000 + carry  # (the carry is below 1000 ps)
+        instants = self._register_read_instants.get(key)
+        if instants is None:
+            instants = self._register_read_instants[key] = self._register_read_instants_of(
+                length, carry)
+        address_ns, read_ns, end_ns, end_carry = instants
         clock = self.clock
         start_ns = clock.now_ns
-        carry = self._carry_ps
-        end_ns = start_ns + (carry + end_ps) // 1000
+        end_ns += start_ns
         if end_ns >= clock.horizon_ns:  # an event falls due inside (or time follows the wall)
             return self.transfer(((address, data), (address, length)))[0]
         self._addressed = address
-        clock.now_ns = start_ns + (carry + address_ps) // 1000
-        result = read_register(data[0], length, clock, start_ns + (carry + read_ps) // 1000)
+        clock.now_ns = start_ns + address_ns
+        result = read_register(data[0], length, clock, start_ns + read_ns)
         self.transactions += 1
         if result is None:  # the address NACKed: STOP follows it
-            ps = carry + address_ps + stop_ps
+            t = self.timing
+            ps = carry + t.start_ps + t.write_byte_ps + t.stop_ps
             self._carry_ps = ps % 1000
             clock.advance_to(start_ns + ps // 1000)
             raise NackError(address, "address")
-        self._carry_ps = (carry + end_ps) % 1000
+        self._carry_ps = end_carry
         if end_ns < clock.horizon_ns:  # (the read may have scheduled an event)
             clock.now_ns = end_ns
         else:
             clock.advance_to(end_ns)
         return result
 
-    def _register_read_spans_of(self, length: int) -> tuple[int, int, int, int]:
-        """A pointer write then a ``length``-byte read, in ps from its START: to the ACK of the
-        address, to the ACK of Sr's address (where :meth:`transfer` reads), to the end; and
-        the STOP."""
+    def _register_read_instants_of(self, length: int, carry: int) -> tuple[int, int, int, int]:
+        """A pointer write then a ``length``-byte read starting with ``carry`` ps carried in:
+        the ns from its START to the ACK of the address, to the ACK of Sr's address (where
+        :meth:`transfer` reads) and to the end, and the ps carried out. (Each of
+        :meth:`transfer`'s steps carries the remainder on, so its instants are these sums
+        floored.)"""
         t = self.timing
-        address_ps = t.start_ps + t.write_byte_ps
+        address_ps = carry + t.start_ps + t.write_byte_ps
         read_ps = address_ps + t.write_byte_ps + t.restart_ps + t.write_byte_ps
-        return address_ps, read_ps, read_ps + length * t.read_byte_ps + t.stop_ps, t.stop_ps
+        end_ps = read_ps + length * t.read_byte_ps + t.stop_ps
+        return address_ps // 1000, read_ps // 1000, end_ps // 1000, end_ps % 1000
 
     def quick(self, address: int, read: bool = False) -> bool:
         """Zero-length transfer (SMBus quick command, used to probe): True if ACKed."""
