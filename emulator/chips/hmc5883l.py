@@ -229,10 +229,9 @@ class HMC5883L(SensorChip):
         if length == 1 and addr <= ds.IRC:  # one valid register: the loop below, whose block
             # flags matter only between the bytes of one read
             if ds.DATA_FIRST <= addr <= ds.DATA_LAST:  # what regs.read's data hooks do
-                value = self._read_data_byte(addr - ds.DATA_FIRST)
-            else:
-                value = self.regs.read(addr)
-            return ONE_BYTE[value], self.next_address(addr, increment)
+                # (next_address of a data register is the next one under either pointer rule)
+                return ONE_BYTE[self._read_data_byte(addr - ds.DATA_FIRST)], addr + 1
+            return ONE_BYTE[self.regs.read(addr)], self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
         invalid = []
