@@ -547,9 +547,12 @@ class L3G4200D(SensorChip):
         else:
             source = self._new
         out, lock = self._out, self._lock
-        for a in range(3):
-            if lock[a] < 0:
-                out[a] = source[a]
+        if lock[0] < 0:  # X, Y, Z in turn (unrolled)
+            out[0] = source[0]
+        if lock[1] < 0:
+            out[1] = source[1]
+        if lock[2] < 0:
+            out[2] = source[2]
 
     # -- bus access --------------------------------------------------------------------------------
     def i2c_subaddress(self, byte: int) -> tuple[int, bool]:
