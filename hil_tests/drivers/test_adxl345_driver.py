@@ -391,3 +391,29 @@ def test_averaging_in_fifo_mode_discards_all_33_old_samples():
     rig.world.hold(roll=180)  # upside down from now on
     rig.settle(20)
     assert driver.average_raw(8) == (0.0, 0.0, -256.0)
+
+
+@pytest.mark.parametrize("transport", ["i2c", "spi"])
+def test_a_per_register_sample_is_six_one_register_reads(transport):
+    """The GY-80 demo's read: DATAX0..DATAZ1 in six transactions (IIC pointer bytes, 1.4; SPI
+    commands without MB, 1.5); an ideal part held still gives the burst's sample."""
+    rig = make_rig(ideal=True)
+    if transport == "i2c":
+        driver = driver_for(rig)
+        log = rig.board.i2c(1)
+    else:
+        log = rig.board.add_spi(0, hz=5_000_000, mode=3)
+        log.attach(0, rig.chip.spi_port("4-wire"), mode=ADXL345.SPI_MODE)
+        driver = ADXL345Driver.over_spi(log.device(0), delay=rig.board)
+    rig.world.hold(pitch=30, roll=-20)
+    driver.configure(range_g=16)
+    rig.settle()
+    burst = driver.read_raw()
+    rig.settle(20.0)  # two new samples at 100 Hz
+    log.enable_log()
+    assert driver.read_raw(per_register=True) == burst
+    if transport == "i2c":
+        assert [t.messages[0].data for t in log.log] == [bytes((r,)) for r in range(0x32, 0x38)]
+        assert [len(t.messages[1].data) for t in log.log] == [1] * 6
+    else:
+        assert [frame[3][0] for frame in log.log] == [0x80 | r for r in range(0x32, 0x38)]

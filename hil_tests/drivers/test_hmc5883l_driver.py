@@ -417,3 +417,16 @@ def test_the_driver_runs_on_the_linux_backend_over_smbus():
     x, y, z = driver.read_fresh().gauss
     assert math.hypot(x, y, z) == pytest.approx(0.46, rel=0.06)
     assert driver.self_test().passed
+
+
+def test_a_per_register_sample_is_six_one_register_reads_of_the_burst_bytes():
+    # The GY-80 demo's read: 0x03..0x08 one by one (§1.3); X, Z, Y big-endian (§2.4).
+    bench = Bench(ideal=True, world_input=False)
+    bench.chip.set_constant_input((0.1, -0.2, 0.3))
+    driver = ready(bench)
+    driver.configure(gain=1090, mode="idle")
+    burst = driver.measure_single().raw
+    bench.bus.enable_log()
+    assert driver.read_raw(per_register=True) == burst == (109, -218, 327)
+    assert [t.messages[0].data for t in bench.bus.log] == [bytes((r,)) for r in range(3, 9)]
+    assert [len(t.messages[1].data) for t in bench.bus.log] == [1] * 6

@@ -396,3 +396,29 @@ def test_firmware_driver_over_the_linux_hal_backends() -> None:
 def _opened(spi):
     spi.open(0, 0)
     return spi
+
+
+@pytest.mark.parametrize("big_endian", [False, True])
+@pytest.mark.parametrize("transport", ["i2c", "spi"])
+def test_a_per_register_sample_is_six_one_register_reads_of_the_burst_bytes(
+        transport: str, big_endian: bool) -> None:
+    """The GY-80 demo's read: OUT_X_L..OUT_Z_H one by one (IIC without sub-address bit 7,
+    section 2.1; SPI without MS, section 2.2); with BDU the pairs stay whole (section 5.3), so
+    at a constant rate the sample is the burst's."""
+    bench = GyroBoard(ideal=True)
+    bench.world.spin(x=-100.0, y=50.0, z=200.0)
+    if transport == "i2c":
+        driver = bench.driver()
+    else:
+        driver = L3G4200DDriver(spi=bench.spi.device(0), delay=bench.board, clock=bench.board)
+    driver.configure(big_endian=big_endian)
+    driver.wait_data_ready()
+    burst = driver.read_raw()
+    log = bench.bus if transport == "i2c" else bench.spi
+    log.enable_log()
+    assert driver.read_raw(per_register=True) == burst
+    if transport == "i2c":
+        assert [t.messages[0].data for t in log.log] == [bytes((r,)) for r in range(0x28, 0x2E)]
+        assert [len(t.messages[1].data) for t in log.log] == [1] * 6
+    else:
+        assert [frame[3][0] for frame in log.log] == [0x80 | r for r in range(0x28, 0x2E)]
