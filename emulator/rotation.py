@@ -116,6 +116,25 @@ def transpose_apply(c: Matrix, v: Vector) -> Vector:
             c[0][2] * v[0] + c[1][2] * v[1] + c[2][2] * v[2])
 
 
+def transpose_apply_vertical(q: Quaternion, v_z: float) -> Vector | None:
+    """``transpose_apply(to_matrix(q), (+-0, +-0, v_z))`` from ``C_b^n``'s third row alone, or
+    None when that needs the whole product.
+
+    Each component of the product is two terms with a zero factor (+-0, the matrix being
+    finite) and then the third row's term; added to a nonzero term the +-0s leave it as it
+    is, so while all three are nonzero the components are those terms alone (the third row
+    formed as :func:`to_matrix` forms it). A zero term leaves the signs of zero to the full
+    product: None.
+    """
+    w, x, y, z = q
+    fx = 2.0 * (x * z - w * y) * v_z
+    fy = 2.0 * (y * z + w * x) * v_z
+    fz = (1.0 - 2.0 * (x * x + y * y)) * v_z
+    if fx and fy and fz:
+        return fx, fy, fz
+    return None
+
+
 def apply(c: Matrix, v: Vector) -> Vector:
     return (c[0][0] * v[0] + c[0][1] * v[1] + c[0][2] * v[2],
             c[1][0] * v[0] + c[1][1] * v[1] + c[1][2] * v[2],

@@ -162,10 +162,11 @@ class World:
     temperature_c: float = 25.0
 
     def __post_init__(self) -> None:
-        # what was evaluated at the time _cache_t (seconds): the state, C_b^n with the linear
-        # acceleration, and each input
+        # what was evaluated at the time _cache_t (seconds): the state, the attitude with the
+        # linear acceleration, C_b^n, and each input
         self._cache_t: float | None = None
         self._cache_state: MotionState | None = None
+        self._cache_q: rot.Quaternion | None = None
         self._cache_c: rot.Matrix | None = None
         self._cache_accel: Vector | None = None
         self._cache_rate: Vector | None = None
@@ -235,15 +236,15 @@ class World:
         t = t_ns / 1e9
         if t != self._cache_t:
             self._cache_t = t
-            self._cache_state = self._cache_c = self._cache_accel = None
+            self._cache_state = self._cache_q = self._cache_c = self._cache_accel = None
             self._cache_rate = self._cache_force = self._cache_field = None
         return t
 
-    def _matrix_and_accel(self, t: float) -> tuple[rot.Matrix, Vector]:
-        """C_b^n and the linear acceleration at ``t`` (the cache's time)."""
-        c = self._cache_c
-        if c is not None:
-            return c, self._cache_accel  # type: ignore[return-value]
+    def _attitude_and_accel(self, t: float) -> tuple[rot.Quaternion, Vector]:
+        """The attitude and the linear acceleration at ``t`` (the cache's time)."""
+        q = self._cache_q
+        if q is not None:
+            return q, self._cache_accel  # type: ignore[return-value]
         s = self._cache_state
         if s is not None:
             q, a = s.attitude, s.linear_accel
@@ -255,18 +256,31 @@ class World:
             else:
                 s = self._cache_state = motion.state(t - offset)
                 q, a = s.attitude, s.linear_accel
-        c = self._cache_c = rot.to_matrix(q)
+        self._cache_q = q
         self._cache_accel = a
-        return c, a
+        return q, a
+
+    def _matrix(self, t: float) -> rot.Matrix:
+        """C_b^n at ``t`` (the cache's time)."""
+        c = self._cache_c
+        if c is None:
+            c = self._cache_c = rot.to_matrix(self._attitude_and_accel(t)[0])
+        return c
 
     def specific_force(self, t_ns: int) -> Vector:
         """Specific force in body axes, m/s^2 (flat and still: (0, 0, +g))."""
         t = self._at(t_ns)
         force = self._cache_force
         if force is None:
-            c, a = self._matrix_and_accel(t)
-            g = self.earth.gravity_mps2
-            force = self._cache_force = rot.transpose_apply(c, (a[0], a[1], a[2] + g))
+            q, a = self._attitude_and_accel(t)
+            v_z = a[2] + self.earth.gravity_mps2
+            # no horizontal acceleration: C^T (0, 0, v_z) from C's third row, while its terms
+            # are nonzero (rot.transpose_apply_vertical says when they are not)
+            if a[0] == 0.0 and a[1] == 0.0:
+                force = rot.transpose_apply_vertical(q, v_z)
+            if force is None:
+                force = rot.transpose_apply(self._matrix(t), (a[0], a[1], v_z))
+            self._cache_force = force
         return force
 
     def angular_rate(self, t_ns: int) -> Vector:
@@ -290,8 +304,7 @@ class World:
         t = self._at(t_ns)
         b = self._cache_field
         if b is None:
-            c, _ = self._matrix_and_accel(t)
-            b = rot.transpose_apply(c, self.earth.field_enu)
+            b = rot.transpose_apply(self._matrix(t), self.earth.field_enu)
             iron = self.airframe
             b = rot.apply(iron.soft_iron, b)
             h = iron.hard_iron_gauss

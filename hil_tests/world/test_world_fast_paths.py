@@ -110,3 +110,23 @@ def test_to_matrix_is_eq_13(q):
                 (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
     got = rot.to_matrix(q)
     assert [_bits(row) for row in got] == [_bits(row) for row in expected]
+
+
+special_angles = st.sampled_from([0.0, -0.0, math.pi / 2, -math.pi / 2, math.pi, -math.pi])
+angles = st.one_of(special_angles, st.floats(-4.0, 4.0, allow_nan=False))
+
+
+@settings(max_examples=300)
+@given(angles, angles, angles, st.sampled_from([0.0, -0.0]), st.sampled_from([0.0, -0.0]),
+       st.one_of(st.just(0.0), st.floats(-30.0, 30.0, allow_nan=False)))
+def test_the_vertical_short_form_is_the_full_product(pitch, roll, yaw, ax, ay, az):
+    """Gravity with no horizontal acceleration: C's third row alone gives ``transpose_apply``'s
+    bits whenever it answers, and it leaves every zero-term case to the full product."""
+    q = rot.from_euler(pitch, roll, yaw)
+    v_z = az + 9.80665
+    full = rot.transpose_apply(rot.to_matrix(q), (ax, ay, v_z))
+    short = rot.transpose_apply_vertical(q, v_z)
+    if short is not None:
+        assert _bits(short) == _bits(full)
+    else:
+        assert 0.0 in full or v_z == 0.0
