@@ -158,6 +158,28 @@ def test_the_chip_is_asked_and_read_at_the_general_transactions_instants(
         assert [c[0] for c in fast] == [c[0] for c in general]
 
 
+TIMINGS = {"hw-100k": I2CTiming.hardware(100_000), "hw-400k": I2CTiming.hardware(400_000),
+           "bitbang": I2CTiming.bitbang(97), "bitbang+": I2CTiming.bitbang(13, 72_000_000, 5)}
+
+
+@given(st.lists(st.tuples(st.sampled_from(sorted(TIMINGS)), st.integers(0, 7),
+                          st.integers(1, 8)), min_size=1, max_size=12))
+def test_the_one_call_reads_instants_follow_the_carry_and_a_new_timing(reads):
+    """The one-call read keeps its instants per read length and remainder carried in; each
+    read's instants, and those after the master's timing changes, are the general path's."""
+    runs = []
+    for general in (False, True):
+        bus, chip = _instant_bus(general, TIMINGS["hw-100k"])
+        seen = []
+        for timing, pointer, length in reads:
+            bus.timing = TIMINGS[timing]
+            chip.calls = []
+            seen.append((bus.write_read(0x40, bytes((pointer,)), length), bus.clock.now_ns,
+                         bus._carry_ps, [c for c in chip.calls if c[0] == "read"]))
+        runs.append(seen)
+    assert runs[0] == runs[1]
+
+
 def test_a_nacked_address_ends_the_one_call_read_as_the_general_transaction():
     results = []
     for general in (False, True):
