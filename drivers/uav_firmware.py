@@ -292,8 +292,9 @@ class UAVFirmware:
         return None, recovered
 
     def _check(self, name: str, value: tuple[float, float, float] | None,
-               plausible: Callable[[tuple[float, float, float]], bool]) -> tuple[bool, bool]:
-        """(usable, stale) for one sensor's mean this frame."""
+               plausible: bool) -> tuple[bool, bool]:
+        """(usable, stale) for one sensor's mean this frame; ``plausible`` says whether its
+        value passes the sensor's plausibility window (not looked at when the value is None)."""
         if value is None:
             self._repeats[name] = 0
             return False, False
@@ -306,7 +307,7 @@ class UAVFirmware:
         self._last_good[name] = value
         if stale:
             self.faults.stale[name] += 1
-        if not plausible(value):
+        if not plausible:
             self.faults.implausible[name] += 1
             return False, stale
         return not stale, stale
@@ -326,11 +327,10 @@ class UAVFirmware:
                       m_gauss or zero)
         # plausibility: a sensor that failed, reads nonsense or is stuck is left out of the
         # fusion (a zero vector: the filter skips that correction, docs/fusion.md)
-        ok_a, stale_a = self._check("accel", a_raw, lambda v: _within(
+        ok_a, stale_a = self._check("accel", a_raw, _within(
             _norm(a) / ACCEL_FULL_RES_LSB_PER_G, ACCEL_PLAUSIBLE_G))
-        ok_g, stale_g = self._check("gyro", g_raw, lambda v: True)
-        ok_m, stale_m = self._check("mag", m_gauss, lambda v: _within(_norm(m),
-                                                                      MAG_PLAUSIBLE_GAUSS))
+        ok_g, stale_g = self._check("gyro", g_raw, True)
+        ok_m, stale_m = self._check("mag", m_gauss, _within(_norm(m), MAG_PLAUSIBLE_GAUSS))
         if stale_a or stale_g or stale_m:
             status |= Status.STALE
         accel_clipped = _clipped(a_raw, ACCEL_SATURATION_LSB)
@@ -339,10 +339,11 @@ class UAVFirmware:
             self.faults.saturated += 1
             status |= Status.SATURATED
             ok_a = ok_a and not accel_clipped
-        for name, ok in (("accel", ok_a), ("gyro", ok_g), ("mag", ok_m)):
-            if not ok:
-                status |= FAULT_BITS[name]
-                self.faults.frames_without[name] += 1
+        if not (ok_a and ok_g and ok_m):
+            for name, ok in (("accel", ok_a), ("gyro", ok_g), ("mag", ok_m)):
+                if not ok:
+                    status |= FAULT_BITS[name]
+                    self.faults.frames_without[name] += 1
         k = self._gyro_scale
         gyro = (g[0] * k, g[1] * k, g[2] * k) if ok_g else zero
         q = run("attitude", self.filter.update, gyro, a if ok_a else zero, m if ok_m else zero)
