@@ -316,6 +316,10 @@ class L3G4200D(SensorChip):
             * self._sens
         self._configure_paths()
         self._noise_sigma = self.errors.noise_density_dps_rthz * math.sqrt(odr / 2.0)
+        # the settings _run reads, in one tuple: built here, where every one of them is set
+        self._run_settings = (self._a1, self._ah, self._a2, self._use_h, self._use_2, self._hpen,
+                              self._hpf_ref_mode, self._reference_dps, self._out_sel,
+                              self._int_sel, self._noise_sigma)
         fifo_ctrl = r[FIFO_CTRL_REG]
         mode = fifo_ctrl >> 5 if c5 & FIFO_EN else FM_BYPASS
         was_active = self._fifo.active
@@ -693,14 +697,11 @@ class L3G4200D(SensorChip):
         noise3 = self.noise.next3
         gx, gy, gz = self._gain
         bx, by, bz = self._bias
-        sigma = self._noise_sigma
-        a1, ah, a2 = self._a1, self._ah, self._a2
+        a1, ah, a2, use_h, use_2, hpen, ref_mode, ref, out_sel, int_sel, sigma = \
+            self._run_settings
         l1x, l1y, l1z = self._lpf1
         hx, hy, hz = self._hps
         m2x, m2y, m2z = self._lpf2
-        use_h, use_2, hpen = self._use_h, self._use_2, self._hpen
-        ref_mode, ref = self._hpf_ref_mode, self._reference_dps
-        out_sel, int_sel = self._out_sel, self._int_sel
         int_on = self._int1.enabled
         k_ready = self._k_ready
         deliver = self._deliver
@@ -764,8 +765,10 @@ class L3G4200D(SensorChip):
                 self._flag_replaced()
             deliver(ox, oy, oz)
         self._lpf1[:] = (l1x, l1y, l1z)
-        self._hps[:] = (hx, hy, hz)
-        self._lpf2[:] = (m2x, m2y, m2z)
+        if use_h or int_on:  # the HPF state moves only on its path or at an INT1 reset
+            self._hps[:] = (hx, hy, hz)
+        if use_2:
+            self._lpf2[:] = (m2x, m2y, m2z)
 
     def _flag_replaced(self) -> None:
         """Before the newest sample of a bypass run is delivered: the flags of those it
