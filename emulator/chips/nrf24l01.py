@@ -68,6 +68,7 @@ def _fifo_status(reuse: bool, tx: int, rx: int) -> int:
 _FIFO_STATUS = tuple(tuple(tuple(_fifo_status(reuse, tx, rx) for rx in range(r.FIFO_DEPTH + 1))
                            for tx in range(r.FIFO_DEPTH + 1)) for reuse in (False, True))
 _RX_P_NO_EMPTY = r.RX_P_NO_EMPTY << 1
+_PCF_MASK = (1 << esb.PCF_BITS) - 1
 _OFF, _STARTUP, _STANDBY_I, _STANDBY_II, _PTX, _PRX, _CARRIER = range(7)
 _ACTIVE = (_PTX, _PRX, _CARRIER)
 
@@ -753,9 +754,10 @@ class NRF24L01(RegisterChip):
             return
         # (_cut_at's own first test, without its call: most senders never cut a packet)
         cut = self._cut_at(packet) if getattr(packet.sender, "_cuts", None) else None
-        if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
-            self._detect_power(packet.start_ns, packet.end_ns if cut is None else cut)
         start = packet.start_ns
+        end = start + packet.duration_ns
+        if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
+            self._detect_power(start, end if cut is None else cut)
         if packet.data_rate_bps != cfg.rate or start < self._rx_since_ns \
                 or start < self._rx_busy_until_ns:
             return
@@ -763,18 +765,23 @@ class NRF24L01(RegisterChip):
         nbits = packet.nbits if cut is None else self._bits_before(packet, cut, cfg.bit_ns)
         if nbits < 8 * aw:
             return
-        pipe = cfg.pipe_of.get(esb.read_bits(bits, 0, 8 * aw))
+        # the frame as one MSB-first integer of all its bytes' bits: each field below is the
+        # field esb.read_bits gives (a shift and a mask of the same bits), taken without a
+        # slice and a conversion of its own
+        frame = int.from_bytes(bits, "big")
+        width = 8 * len(bits)
+        head = 8 * aw
+        pipe = cfg.pipe_of.get(frame >> (width - head))
         if pipe is None:
             return
-        self._rx_busy_until_ns = packet.end_ns  # locked on this packet until it ends (§4.10)
+        self._rx_busy_until_ns = end  # locked on this packet until it ends (§4.10)
         auto_ack = cfg.en_aa >> pipe & 1
-        head = 8 * aw
         pcf = 0
         if auto_ack:  # a pipe with ENAA_Pn expects ESB frames (§4.2)
             if nbits < head + esb.PCF_BITS:
                 return
-            pcf = esb.read_bits(bits, head, esb.PCF_BITS)
             head += esb.PCF_BITS
+            pcf = frame >> (width - head) & _PCF_MASK
         if cfg.dpl >> pipe & 1:
             length = pcf >> 3
             if length > MAX_PAYLOAD:
@@ -783,7 +790,8 @@ class NRF24L01(RegisterChip):
             length = cfg.rx_pw[pipe]
         if not length:
             return  # RX_PW = 0: the pipe receives nothing (§2.12)
-        total = head + 8 * length + 8 * cfg.crc_bytes
+        crc_bits = 8 * cfg.crc_bytes
+        total = head + 8 * length + crc_bits
         if nbits < total or esb.crc_fails(cfg.crc_bytes, bits, total):
             # a frame shorter than this pipe expects ends in noise: its CRC fails too
             self.stats.crc_failures += 1
@@ -791,11 +799,12 @@ class NRF24L01(RegisterChip):
         if len(self._rx_fifo) >= r.FIFO_DEPTH:
             self.stats.rx_fifo_full_drops += 1
             return  # neither stored nor acknowledged (§4.5)
+        payload_field = frame >> (width - total + crc_bits) & ((1 << 8 * length) - 1)
+        payload = payload_field.to_bytes(length, "big")
         if not auto_ack:
-            self._store(pipe, esb.read_bytes(bits, head, length))
+            self._store(pipe, payload)
             return
-        record = ((pcf >> 1) & 3, esb.read_bits(bits, total - 8 * cfg.crc_bytes,
-                                                8 * cfg.crc_bytes))
+        record = ((pcf >> 1) & 3, frame >> (width - total) & ((1 << crc_bits) - 1))
         if record == self._last_rx[pipe]:
             self.stats.duplicates += 1  # same PID and CRC: ACKed again, not delivered (§4.5)
         else:
@@ -808,7 +817,7 @@ class NRF24L01(RegisterChip):
                         del self._tx_fifo[i]
                         break
                 self._values[r.STATUS] |= r.TX_DS
-            self._store(pipe, esb.read_bytes(bits, head, length))
+            self._store(pipe, payload)
         if not pcf & 1:
             self._schedule_ack(pipe, record[0])
 

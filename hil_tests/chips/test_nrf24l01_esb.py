@@ -137,3 +137,15 @@ def test_fields_read_back_from_any_frame(frame):
         assert esb.read_bits(bits, head, 9) == control
         head += 9
     assert esb.read_bytes(bits, head, len(payload)) == payload
+
+
+@given(st.binary(min_size=1, max_size=40), st.data())
+def test_a_field_is_a_shift_of_the_whole_frame(bits, data):
+    # the receiver takes its fields (address, PCF, payload, CRC) as shifts of the frame read
+    # once as an integer: the same bits esb.read_bits gives, wherever the field sits
+    width = 8 * len(bits)
+    start = data.draw(st.integers(0, width - 1))
+    count = data.draw(st.integers(1, width - start))
+    frame = int.from_bytes(bits, "big")
+    assert frame >> (width - start - count) & ((1 << count) - 1) == \
+        esb.read_bits(bits, start, count)
