@@ -158,14 +158,16 @@ class ChannelStats:
 
 
 class _Arrival:
-    """One packet as it reaches one receiver."""
+    """One packet as it reaches one receiver (``end_ns``: the packet's, kept as a plain
+    attribute because every later delivery at that receiver compares it)."""
 
-    __slots__ = ("packet", "power_dbm", "sender")
+    __slots__ = ("end_ns", "packet", "power_dbm", "sender")
 
-    def __init__(self, packet: AirPacket, sender: _Node, power_dbm: float) -> None:
+    def __init__(self, packet: AirPacket, sender: _Node, power_dbm: float, end_ns: int) -> None:
         self.packet = packet
         self.sender = sender
         self.power_dbm = power_dbm
+        self.end_ns = end_ns
 
 
 class _Node:
@@ -342,7 +344,9 @@ class RadioChannel:
         for node in self._nodes:
             if node is sender:
                 continue
-            key = self._pair_key(sender, node)
+            # (_pair_key, in line)
+            key = (sender.index, node.index) if sender.index < node.index \
+                else (node.index, sender.index)
             distance = self._pair_distance.get(key, self._distance_m)
             if self.faults is not None:
                 for fault in self.faults:
@@ -355,7 +359,7 @@ class RadioChannel:
             if mean is None:
                 mean = self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
             power = mean + 10.0 * math.log10(max(gain, 1e-300))
-            arrival = _Arrival(packet, sender, power)
+            arrival = _Arrival(packet, sender, power, end_ns)
             node.arrivals.append(arrival)
             self.clock.schedule_at(due_ns, self._deliver, node, arrival)
 
@@ -363,7 +367,7 @@ class RadioChannel:
         packet = arrival.packet
         model = self._model
         forget_ns = self.clock.now_ns - self._longest_ns
-        node.arrivals = [a for a in node.arrivals if a.packet.end_ns > forget_ns]
+        node.arrivals = [a for a in node.arrivals if a.end_ns > forget_ns]
         link = (arrival.sender.index, node.index)
         errors = self._errors.get(link)
         if errors is None:
@@ -372,7 +376,7 @@ class RadioChannel:
         nbits = packet.nbits
         rate = packet.data_rate_bps
         start_ns = packet.start_ns
-        end_ns = start_ns + packet.duration_ns
+        end_ns = arrival.end_ns
         # the model's BER (ChannelModel.bit_error_rate), without the method's call
         ber = bit_error_rate(arrival.power_dbm, model.sensitivity_dbm[rate], model.sensitivity_ber)
         mask = noise_error_mask(errors, nbits, total, ber)
@@ -387,10 +391,10 @@ class RadioChannel:
         for other in node.arrivals:
             rival = other.packet
             if (other is arrival or rival.rf_channel != packet.rf_channel
-                    or rival.end_ns <= start_ns or rival.start_ns >= end_ns):
+                    or other.end_ns <= start_ns or rival.start_ns >= end_ns):
                 continue
             if arrival.power_dbm - other.power_dbm < capture_db:
-                spans.append((rival.start_ns, rival.end_ns))
+                spans.append((rival.start_ns, other.end_ns))
                 collided = True
         if collided:
             self.stats.collisions += 1
