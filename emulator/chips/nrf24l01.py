@@ -701,7 +701,7 @@ class NRF24L01(RegisterChip):
         self._leave_standby()
 
     def _receive_ack(self, packet: AirPacket, bits: bytes) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         if packet.rf_channel != cfg.channel or packet.data_rate_bps != cfg.rate:
             return
         # An ACK still arriving when ARD runs out is abandoned (§4.6 [EMU-REC]): the ARD event,
@@ -714,10 +714,15 @@ class NRF24L01(RegisterChip):
             return  # the address came too late for the ACK window
         cut = self._cut_at(packet)
         nbits = packet.nbits if cut is None else self._bits_before(packet, cut, cfg.bit_ns)
-        if nbits < 8 * aw + esb.PCF_BITS or esb.read_bits(bits, 0, 8 * aw) != \
-                cfg.pipe_address[0]:
+        head = 8 * aw + esb.PCF_BITS
+        if nbits < head:
             return
-        length = esb.read_bits(bits, 8 * aw, esb.PCF_BITS) >> 3 if cfg.ack_dpl else 0
+        # the frame as one integer, its fields as shifts of it (as in _receive)
+        frame = int.from_bytes(bits, "big")
+        width = 8 * len(bits)
+        if frame >> (width - 8 * aw) != cfg.pipe_address[0]:
+            return
+        length = (frame >> (width - head) & _PCF_MASK) >> 3 if cfg.ack_dpl else 0
         if length > MAX_PAYLOAD:
             return
         total = esb.frame_bits(aw, length, cfg.crc_bytes)
@@ -728,7 +733,8 @@ class NRF24L01(RegisterChip):
             if len(self._rx_fifo) >= r.FIFO_DEPTH:
                 self.stats.rx_fifo_full_drops += 1
                 return
-            self._rx_fifo.append((0, esb.read_bytes(bits, 8 * aw + esb.PCF_BITS, length)))
+            payload_field = frame >> (width - head - 8 * length) & ((1 << 8 * length) - 1)
+            self._rx_fifo.append((0, payload_field.to_bytes(length, "big")))
             self._values[r.STATUS] |= r.RX_DR
         self._cancel_timer()
         self._awaiting_ack = False
