@@ -30,10 +30,14 @@ class CRC:
     Per bit ``b``: ``fb = msb(crc) ^ b; crc = crc << 1 (mod 2^width); if fb: crc ^= poly``.
     :meth:`update_bytes` does eight such steps per byte through a table; for the 16-bit
     register with polynomial 0x1021 it calls ``binascii.crc_hqx``, which is that same
-    MSB-first shift register (no reflection, no final XOR) in C.
+    MSB-first shift register (no reflection, no final XOR) in C. Fewer than eight bits (the
+    PCF's ninth, a frame's last bits) go through a table of their own width: k steps with
+    input ``u`` are ``crc << k`` XOR the k zero-input steps of ``top_k(crc) ^ u`` (the
+    register is linear), which is what ``partial_tables[k]`` holds.
     """
 
-    __slots__ = ("_bytes_in_c", "bytes", "init", "mask", "poly", "table", "width")
+    __slots__ = ("_bytes_in_c", "bytes", "init", "mask", "partial_tables", "poly", "table",
+                 "width")
 
     def __init__(self, width: int, poly: int, init: int) -> None:
         self.width = width
@@ -42,6 +46,9 @@ class CRC:
         self.init = init
         self.mask = (1 << width) - 1
         self.table = tuple(self._shift_bits(byte << (width - 8), 8) for byte in range(256))
+        self.partial_tables = tuple(
+            tuple(self._shift_bits(top << (width - k), k) for top in range(1 << k))
+            for k in range(8))
         self._bytes_in_c: Callable[[bytes, int], int] | None = (
             binascii.crc_hqx if (width, poly) == (16, 0x1021) else None)
 
@@ -53,17 +60,14 @@ class CRC:
 
     def update_bits(self, crc: int, value: int, nbits: int) -> int:
         """Shift the ``nbits`` low bits of ``value`` (MSB first) through the register."""
-        poly, mask, shift = self.poly, self.mask, self.width - 1
-        table, down = self.table, self.width - 8
+        mask, table, down = self.mask, self.table, self.width - 8
         while nbits >= 8:
             nbits -= 8
             byte = value >> nbits & 0xFF
             crc = ((crc << 8) & mask) ^ table[(crc >> down ^ byte) & 0xFF]
-        for i in range(nbits - 1, -1, -1):
-            feedback = (crc >> shift ^ value >> i) & 1
-            crc = (crc << 1) & mask
-            if feedback:
-                crc ^= poly
+        if nbits:  # the last 1..7 bits in one step of their own width
+            top = (crc >> (self.width - nbits) ^ value) & ((1 << nbits) - 1)
+            crc = ((crc << nbits) & mask) ^ self.partial_tables[nbits][top]
         return crc
 
     def update_bytes(self, crc: int, data: bytes) -> int:

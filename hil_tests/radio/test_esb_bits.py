@@ -61,3 +61,21 @@ def test_crc16_bytes_in_c_are_the_bitwise_shift_register(data, start):
     assert CRC16.update_bytes(start, data) == CRC16.update_bits(start, bits, 8 * len(data))
     assert CRC8.update_bytes(start & 0xFF, data) == CRC8.update_bits(start & 0xFF, bits,
                                                                      8 * len(data))
+
+
+@given(st.integers(0, (1 << 48) - 1), st.integers(0, 48), st.integers(0, 0xFFFF))
+def test_update_bits_of_any_count_is_the_bitwise_shift_register(value, nbits, start):
+    # whole bytes go through the byte table, the last 1..7 bits through the table of their
+    # width: both must be the section 4.3 step applied bit by bit
+    from emulator.radio.esb import CRC8, CRC16
+
+    def stepped(crc, width, poly):
+        for i in range(nbits - 1, -1, -1):
+            feedback = (crc >> (width - 1) ^ value >> i) & 1
+            crc = (crc << 1) & ((1 << width) - 1)
+            if feedback:
+                crc ^= poly
+        return crc
+
+    assert CRC16.update_bits(start, value, nbits) == stepped(start, 16, 0x1021)
+    assert CRC8.update_bits(start & 0xFF, value, nbits) == stepped(start & 0xFF, 8, 0x07)
