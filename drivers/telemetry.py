@@ -91,12 +91,8 @@ def unpack_telemetry(payload: bytes) -> Telemetry:
     flags = _STATUS_OF.get(status)
     if flags is None:
         flags = _STATUS_OF[status] = Status(status)
-    return _new_tuple(Telemetry, (seq, pitch / CENTI, roll / CENTI, yaw / CENTI, flags))
+    return Telemetry(seq, pitch / CENTI, roll / CENTI, yaw / CENTI, flags)
 
-
-# a named tuple's generated __new__ is a Python function: tuple.__new__ makes the same tuple
-# (same class, same fields) without that call, once per packet
-_new_tuple = tuple.__new__
 
 # Status(value) for each status word seen: the enum returns the same (cached) member for a
 # value every time, this only skips its slow constructor; at most 65536 entries

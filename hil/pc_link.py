@@ -40,9 +40,6 @@ _HEADER = FRAME_HEADER.size
 _CRC_SIZE = FRAME_CRC.size
 _FIRST_SYNC = FRAME_SYNC[0]
 _BYTES_LIKE = (bytes, bytearray, memoryview)
-# a named tuple's generated __new__ is a Python function: tuple.__new__ makes the same tuple
-# (same class, same fields) without that call, once per frame
-_new_tuple = tuple.__new__
 
 
 class Frame(NamedTuple):
@@ -182,7 +179,7 @@ class FrameDecoder:
                 pos = start + 1
                 continue
             _, _, seq = FRAME_HEADER.unpack_from(buf, start)
-            frames.append(_new_tuple(Frame, (seq, bytes(buf[start + _HEADER:body_end]))))
+            frames.append(Frame(seq, bytes(buf[start + _HEADER:body_end])))
             self.sequence.update(seq)
             self.frames += 1
             self.frame_bytes += end - start

@@ -50,7 +50,6 @@ def _is_subsequence(wanted, got):
 def test_one_frame():
     frames, decoder = _decode(encode_frame(7, b"hello"))
     assert frames == [Frame(7, b"hello")]
-    assert type(frames[0]) is Frame and frames[0].payload == b"hello"
     assert (decoder.frames, decoder.corrupt, decoder.skipped_bytes) == (1, 0, 0)
 
 
