@@ -24,7 +24,7 @@ from itertools import pairwise
 
 from fusion.calibration_inertial import PerAxisCalibration, fit_accel_six_position
 
-from .hal import ONE_BYTE, Delay, I2CMaster, SPIDevice, is_nack
+from .hal import ONE_BYTE, Delay, I2CMaster, SPIDevice, is_nack, read_six_registers_singly
 
 # -- the chip's registers (datasheet section 2.1) ----------------------------------------------
 REG_DEVID = 0x00
@@ -123,13 +123,7 @@ class _I2CRegisters:
     def read_six_singly(self, reg: int) -> bytes:
         """Six registers from ``reg`` on in six one-register reads, in address order (the
         master's ``write_read`` called directly: the per-register read of every sample)."""
-        write_read, address = self.i2c.write_read, self.address
-        return b"".join((write_read(address, ONE_BYTE[reg], 1),
-                         write_read(address, ONE_BYTE[reg + 1], 1),
-                         write_read(address, ONE_BYTE[reg + 2], 1),
-                         write_read(address, ONE_BYTE[reg + 3], 1),
-                         write_read(address, ONE_BYTE[reg + 4], 1),
-                         write_read(address, ONE_BYTE[reg + 5], 1)))
+        return read_six_registers_singly(self.i2c, self.address, reg)
 
     def write(self, reg: int, data: bytes) -> None:
         self.i2c.write(self.address, bytes((reg,)) + data)

@@ -38,6 +38,19 @@ class BusRecovery(Protocol):
     def recover(self) -> bool: ...
 
 
+def read_six_registers_singly(i2c: I2CMaster, address: int, first: int) -> bytes:
+    """Six registers from ``first`` on, each in its own transaction (pointer, repeated START,
+    one byte), in address order: the per-register sample of the GY-80 demo firmware. Written
+    out, not looped: it runs for every sample of the paper's acquisition."""
+    write_read = i2c.write_read
+    return b"".join((write_read(address, ONE_BYTE[first], 1),
+                     write_read(address, ONE_BYTE[first + 1], 1),
+                     write_read(address, ONE_BYTE[first + 2], 1),
+                     write_read(address, ONE_BYTE[first + 3], 1),
+                     write_read(address, ONE_BYTE[first + 4], 1),
+                     write_read(address, ONE_BYTE[first + 5], 1)))
+
+
 @runtime_checkable
 class SPIDevice(Protocol):
     """One SPI chip select: ``transfer`` holds CS low for the whole exchange."""

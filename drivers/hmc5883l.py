@@ -18,7 +18,7 @@ import struct
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster
+from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster, read_six_registers_singly
 
 ADDRESS = 0x1E
 IDENTIFICATION = b"H43"
@@ -291,14 +291,8 @@ class HMC5883LDriver:
         The registers hold X, Z, Y, each big-endian two's complement (§2.4). ``per_register``
         reads them in six single-byte transactions, as the GY-80 demo firmware does.
         """
-        if per_register:  # six transactions in address order (read_registers, unrolled)
-            write_read, a = self.i2c.write_read, self.address
-            d = b"".join((write_read(a, ONE_BYTE[REG_DATA], 1),
-                          write_read(a, ONE_BYTE[REG_DATA + 1], 1),
-                          write_read(a, ONE_BYTE[REG_DATA + 2], 1),
-                          write_read(a, ONE_BYTE[REG_DATA + 3], 1),
-                          write_read(a, ONE_BYTE[REG_DATA + 4], 1),
-                          write_read(a, ONE_BYTE[REG_DATA + 5], 1)))
+        if per_register:  # six transactions in address order
+            d = read_six_registers_singly(self.i2c, self.address, REG_DATA)
         else:
             d = self.read_registers(REG_DATA, 6)
         x, z, y = _UNPACK_XZY(d)

@@ -17,7 +17,16 @@ import struct
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster, SPIDevice, is_nack
+from .hal import (
+    ONE_BYTE,
+    Clock,
+    Delay,
+    GPIOLine,
+    I2CMaster,
+    SPIDevice,
+    is_nack,
+    read_six_registers_singly,
+)
 
 WHO_AM_I = 0x0F
 CTRL_REG1, CTRL_REG2, CTRL_REG3, CTRL_REG4, CTRL_REG5 = 0x20, 0x21, 0x22, 0x23, 0x24
@@ -114,13 +123,7 @@ class _I2CRegisters:
         """Six registers from ``reg`` on in six one-register reads (no auto-increment bit), in
         address order (the master's ``write_read`` called directly: the per-register read of
         every sample)."""
-        write_read, address = self.i2c.write_read, self.address
-        return b"".join((write_read(address, ONE_BYTE[reg], 1),
-                         write_read(address, ONE_BYTE[reg + 1], 1),
-                         write_read(address, ONE_BYTE[reg + 2], 1),
-                         write_read(address, ONE_BYTE[reg + 3], 1),
-                         write_read(address, ONE_BYTE[reg + 4], 1),
-                         write_read(address, ONE_BYTE[reg + 5], 1)))
+        return read_six_registers_singly(self.i2c, self.address, reg)
 
     def write(self, reg: int, data: bytes) -> None:
         sub = reg | I2C_AUTO_INCREMENT if len(data) > 1 else reg

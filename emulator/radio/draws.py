@@ -34,15 +34,8 @@ class UniformDraws:
         return buf[i]
 
     def open_uniform(self) -> float:
-        """One draw in (0, 1]: safe to take the logarithm of (1 - :meth:`uniform`, the same
-        draw from the same stream, without a second call)."""
-        i = self._i
-        buf = self._buf
-        if i >= len(buf):
-            buf = self._refill()
-            i = 0
-        self._i = i + 1
-        return 1.0 - buf[i]
+        """One draw in (0, 1]: safe to take the logarithm of (1 - :meth:`uniform`)."""
+        return 1.0 - self.uniform()
 
     def _refill(self) -> list[float]:
         self._buf = self._rng.random(self._block).tolist()

@@ -13,22 +13,7 @@ from hypothesis import strategies as st
 
 from emulator.clock import LocalClock, VirtualClock
 from emulator.spi import SPIBus
-
-
-class ThreeCallTarget:
-    def __init__(self, clock) -> None:
-        self.clock = clock
-        self.events: list[tuple] = []
-
-    def spi_select(self) -> None:
-        self.events.append(("select", self.clock.now_ns))
-
-    def spi_exchange(self, data: bytes) -> bytes:
-        self.events.append(("exchange", self.clock.now_ns, bytes(data)))
-        return bytes(b ^ 0x5A for b in data)
-
-    def spi_deselect(self) -> None:
-        self.events.append(("deselect", self.clock.now_ns))
+from hil_tests.foundation.test_fast_paths import TimedSPITarget as ThreeCallTarget
 
 
 class OneCallTarget(ThreeCallTarget):

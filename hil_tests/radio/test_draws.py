@@ -1,5 +1,5 @@
 """UniformDraws: an open draw is 1 - the uniform draw it takes, from the same place in the stream,
-across block refills (the open draw reads the block itself rather than calling uniform)."""
+across block refills."""
 
 from __future__ import annotations
 
