@@ -33,6 +33,24 @@ InputSource = Callable[[int], Vector]
 ONE_BYTE = tuple(bytes((value,)) for value in range(256))  # a one-register read's result, made once
 
 
+def check_rng(rng: object) -> None:
+    """Refuse a chip's ``rng`` argument unless it is a numpy Generator or None."""
+    if rng is not None and not isinstance(rng, np.random.Generator):
+        raise ConfigError("rng", rng, "a numpy.random.Generator or None")
+
+
+def power_on_time(power_on_ns: object, clock: VirtualClock) -> int:
+    """When a chip's supply came up: ``power_on_ns`` (an integer time not later than now), or
+    now when it is None."""
+    if power_on_ns is None:
+        return clock.now_ns
+    if not isinstance(power_on_ns, int) or isinstance(power_on_ns, bool) \
+            or power_on_ns > clock.now_ns:
+        raise ConfigError("power_on_ns", power_on_ns,
+                          f"an integer time in ns not later than now ({clock.now_ns})")
+    return power_on_ns
+
+
 @dataclass(frozen=True)
 class ChannelSpec:
     """One measurable channel of a chip, as configured now: what it measures and how finely.

@@ -29,7 +29,7 @@ from ..clock import Event, VirtualClock
 from ..errors import ConfigError, MisuseLog, check_choice
 from ..gpio import Pin
 from . import hmc5883l_map as ds
-from .base import ONE_BYTE, ChannelSpec, I2CRegisterPort, SensorChip
+from .base import ONE_BYTE, ChannelSpec, I2CRegisterPort, SensorChip, check_rng, power_on_time
 from .hmc5883l_map import HMC5883L_MAP
 from .hmc5883l_physics import HMC5883LErrors, convert
 
@@ -78,17 +78,11 @@ class HMC5883L(SensorChip):
         check_choice("pointer_rule", pointer_rule, POINTER_RULES)
         check_choice("continuous_start", continuous_start, CONTINUOUS_STARTS)
         check_choice("mr_after_single", mr_after_single, MR_AFTER_SINGLE)
-        if power_on_ns is None:
-            power_on_ns = clock.now_ns
-        elif (not isinstance(power_on_ns, int) or isinstance(power_on_ns, bool)
-              or power_on_ns > clock.now_ns):
-            raise ConfigError("power_on_ns", power_on_ns,
-                              f"an integer time in ns not later than now ({clock.now_ns})")
+        power_on_ns = power_on_time(power_on_ns, clock)
         if errors is not None and (ideal or not isinstance(errors, HMC5883LErrors)):
             raise ConfigError("errors", errors,
                               "an HMC5883LErrors, or None (always None with ideal=True)")
-        if rng is not None and not isinstance(rng, np.random.Generator):
-            raise ConfigError("rng", rng, "a numpy.random.Generator or None")
+        check_rng(rng)
         rng = rng if rng is not None else np.random.default_rng(0)
         # separate streams: the part's errors, and the per-measurement noise
         error_rng, noise_rng = rng.spawn(2)

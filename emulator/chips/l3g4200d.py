@@ -41,6 +41,8 @@ from .base import (
     SensorChip,
     SPIRegisterPort,
     Vector,
+    check_rng,
+    power_on_time,
 )
 from .l3g4200d_error_model import L3G4200DErrors
 from .l3g4200d_fifo import WATERMARK_RULES, GyroFifo
@@ -163,14 +165,8 @@ class L3G4200D(SensorChip):
         check_choice("reference_weight_lsb", reference_weight_lsb, (1, 16, 128, 256))
         check_range("sensitivity_tolerance", sensitivity_tolerance, 0.0, 0.2)
         check_choice("int2_polarity", int2_polarity, INT2_POLARITY)
-        if rng is not None and not isinstance(rng, np.random.Generator):
-            raise ConfigError("rng", rng, "a numpy.random.Generator (or None)")
-        if power_on_ns is None:
-            power_on_ns = clock.now_ns
-        elif (not isinstance(power_on_ns, int) or isinstance(power_on_ns, bool)
-              or power_on_ns > clock.now_ns):
-            raise ConfigError("power_on_ns", power_on_ns,
-                              f"an integer time in ns not later than now ({clock.now_ns})")
+        check_rng(rng)
+        power_on_ns = power_on_time(power_on_ns, clock)
         if errors is not None and (ideal or not isinstance(errors, L3G4200DErrors)):
             raise ConfigError("errors", errors, "an L3G4200DErrors, and only without ideal=True")
         cutoffs = tuple(lpf1_cutoff_hz) if isinstance(lpf1_cutoff_hz, tuple | list) else ()

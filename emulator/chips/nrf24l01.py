@@ -29,7 +29,7 @@ from ..gpio import Pin
 from ..radio import esb
 from ..radio.air import AirPacket, Medium
 from . import nrf24l01_regs as r
-from .base import RegisterChip
+from .base import RegisterChip, check_rng
 from .nrf24l01_regs import CONFIG, FIFO_DEPTH, FIFO_STATUS, STATUS, STATUS_FLAGS
 from .nrf24l01_spi import NRF24L01Port
 
@@ -137,8 +137,7 @@ class NRF24L01(RegisterChip):
         if not ls_ok:
             raise ConfigError("crystal_ls_mh", crystal_ls_mh,
                               "a crystal motional inductance above 0 and up to 90 mH")
-        if rng is not None and not isinstance(rng, np.random.Generator):
-            raise ConfigError("rng", rng, "a numpy.random.Generator or None (nominal part)")
+        check_rng(rng)
         self.variant = variant
         self.plus = variant == "nrf24l01+"
         self.register_map = r.PLUS_MAP if self.plus else r.ORIGINAL_MAP
