@@ -396,7 +396,7 @@ class ADXL345(SensorChip):
     def _needs_each_sample(self) -> bool:
         """Whether every output sample must be evaluated (else a span is taken at once)."""
         detector = self._detector
-        if self._auto_asleep or self.regs.values[POWER_CTL] & SLEEP:  # self._asleep()
+        if self._asleep():
             return detector.looks_for_activity
         if detector.looks_for_inactivity:
             return True

@@ -109,10 +109,8 @@ class NRF24L01Port:
             if (now - start) * 1000 + 1000 < self._x_bytes * self._min_byte_ps:
                 self._too_fast(now)
             self._x_start = None
-        pending = self._pending
-        if pending is not None:  # what _apply does, in line: most frames end here
-            self._pending = None
-            pending[0](*pending[1])
+        if self._pending is not None:
+            self._apply()
         kind = self._kind
         if kind == _IDLE:
             return
@@ -151,7 +149,7 @@ class NRF24L01Port:
                    else chip.rx_head_payload())[:n - 1]
             miso = status + out + _zeros(n - 1 - len(out)) if len(out) < n - 1 else status + out
         else:  # MISO is 0x00 during written data bytes
-            miso = status + (_ZEROS[:n - 1] if n - 1 <= _ZEROS_LEN else bytes(n - 1))
+            miso = status + _zeros(n - 1)
         clock.now_ns = end_ns
         if (end_ns - start_ns) * 1000 + 1000 < n * self._min_byte_ps:
             self._x_start = start_ns
@@ -207,7 +205,7 @@ class NRF24L01Port:
             self._wbuf += data
         elif kind == _ACTIVATE and pos == 0:
             self._pending = (self.chip.activate, (data[0],))
-        return _ZEROS[:n] if n <= _ZEROS_LEN else bytes(n)
+        return _zeros(n)
 
     def _apply(self) -> None:
         """Carry out what the previous exchange clocked in (its last bit has arrived now)."""

@@ -336,7 +336,7 @@ class RadioChannel:
         self.stats.transmissions += 1
         if packet.duration_ns > self._longest_ns:
             self._longest_ns = packet.duration_ns
-        end_ns = packet.start_ns + packet.duration_ns
+        end_ns = packet.end_ns
         now_ns = self.clock.now_ns
         due_ns = end_ns if end_ns > now_ns else now_ns
         rf_channel = packet.rf_channel
@@ -344,21 +344,14 @@ class RadioChannel:
         for node in self._nodes:
             if node is sender:
                 continue
-            # (_pair_key, in line)
-            key = (sender.index, node.index) if sender.index < node.index \
-                else (node.index, sender.index)
+            key = self._pair_key(sender, node)
             distance = self._pair_distance.get(key, self._distance_m)
             if self.faults is not None:
                 for fault in self.faults:
                     distance = fault.distance_m(packet, node.radio, distance)
-            fading = self._fading.get(key)
-            if fading is None:
-                fading = self._fading_of(key, rf_channel)
-            gain = fading.power_gain(packet.start_ns)
-            mean = self._mean_power.get((tx_power_dbm, distance, rf_channel))
-            if mean is None:
-                mean = self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
-            power = mean + 10.0 * math.log10(max(gain, 1e-300))
+            gain = self._fading_of(key, rf_channel).power_gain(packet.start_ns)
+            power = (self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
+                     + 10.0 * math.log10(max(gain, 1e-300)))
             arrival = _Arrival(packet, sender, power, end_ns)
             node.arrivals.append(arrival)
             self.clock.schedule_at(due_ns, self._deliver, node, arrival)
@@ -377,13 +370,10 @@ class RadioChannel:
         rate = packet.data_rate_bps
         start_ns = packet.start_ns
         end_ns = arrival.end_ns
-        # the model's BER (ChannelModel.bit_error_rate), without the method's call
-        ber = bit_error_rate(arrival.power_dbm, model.sensitivity_dbm[rate], model.sensitivity_ber)
-        mask = noise_error_mask(errors, nbits, total, ber)
-        occupancy = node.occupancy.get(packet.rf_channel)
-        if occupancy is None:
-            occupancy = self._occupancy_of(node, packet.rf_channel)
-        spans = occupancy.busy_spans(start_ns, end_ns, forget_ns)
+        mask = noise_error_mask(errors, nbits, total,
+                                model.bit_error_rate(arrival.power_dbm, rate))
+        spans = self._occupancy_of(node, packet.rf_channel).busy_spans(start_ns, end_ns,
+                                                                       forget_ns)
         if spans:
             self.stats.interference_hits += 1
         capture_db = model.capture_ratio_db[rate]
