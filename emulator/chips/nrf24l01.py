@@ -398,7 +398,7 @@ class NRF24L01(RegisterChip):
 
     def _config(self) -> _Settings:
         """The settings the registers imply: kept in ``_settings`` until a register write
-        clears it (per-packet paths read ``self._settings or self._config()``)."""
+        clears it."""
         s = self._settings
         if s is not None:
             return s
@@ -488,7 +488,7 @@ class NRF24L01(RegisterChip):
         if len(data) > MAX_PAYLOAD:
             self.report(f"payload write 0x{cmd:02X} of {len(data)} bytes: only the first 32 kept")
             data = data[:MAX_PAYLOAD]
-        cfg = self._settings or self._config()
+        cfg = self._config()
         pipe = None
         no_ack = False
         if cmd == r.W_TX_PAYLOAD_NOACK:
@@ -640,7 +640,7 @@ class NRF24L01(RegisterChip):
         self._timer = self.clock.schedule_at(at_ns, self._air_start)
 
     def _air_start(self) -> None:
-        cfg = self._settings or self._config()
+        cfg = self._config()
         entry = self._tx_entry
         payload = entry.payload
         pcf = None
@@ -700,7 +700,7 @@ class NRF24L01(RegisterChip):
         self._leave_standby()
 
     def _receive_ack(self, packet: AirPacket, bits: bytes) -> None:
-        cfg = self._settings or self._config()
+        cfg = self._config()
         if packet.rf_channel != cfg.channel or packet.data_rate_bps != cfg.rate:
             return
         # An ACK still arriving when ARD runs out is abandoned (§4.6 [EMU-REC]): the ARD event,
@@ -754,13 +754,12 @@ class NRF24L01(RegisterChip):
         self._phase = _STANDBY_I
 
     def _receive(self, packet: AirPacket, bits: bytes, rx_power_dbm: float) -> None:
-        cfg = self._settings or self._config()
+        cfg = self._config()
         if packet.rf_channel != cfg.channel:
             return
-        # (_cut_at's own first test, without its call: most senders never cut a packet)
-        cut = self._cut_at(packet) if getattr(packet.sender, "_cuts", None) else None
+        cut = self._cut_at(packet)
         start = packet.start_ns
-        end = start + packet.duration_ns
+        end = packet.end_ns
         if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
             self._detect_power(start, end if cut is None else cut)
         if packet.data_rate_bps != cfg.rate or start < self._rx_since_ns \
