@@ -384,13 +384,8 @@ class MCU:
         try:
             return fn(*args)
         finally:
-            ps += self._carry_ps
-            self._carry_ps = ps % 1000
-            t = clock.now_ns + ps // 1000
-            if t < clock.horizon_ns:  # nothing falls due: all advance would do (clock.py)
-                clock.now_ns = t
-            else:
-                clock.advance(ps // 1000)
+            ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
+            clock.advance(ns)
             if trace is not None:
                 trace.append((routine, start, clock.now_ns - start))
 
@@ -399,14 +394,8 @@ class MCU:
         """SysTick busy-wait: ``us`` microseconds plus the fixed cost of the call."""
         if not isinstance(us, _REAL) or isinstance(us, bool) or not us >= 0:
             raise ConfigError("us", us, "a delay >= 0 microseconds")
-        ps = self._carry_ps + round(us * 1e6) + self._delay_call_ps
-        self._carry_ps = ps % 1000
-        clock = self.clock
-        t = clock.now_ns + ps // 1000
-        if t < clock.horizon_ns:  # nothing falls due: all advance would do (clock.py)
-            clock.now_ns = t
-        else:
-            clock.advance(ps // 1000)
+        ns, self._carry_ps = divmod(self._carry_ps + round(us * 1e6) + self._delay_call_ps, 1000)
+        self.clock.advance(ns)
 
     def delay_call_ps(self, us: float) -> int:
         """Duration of one ``delay_us(us)`` call in picoseconds (what the bus models sum)."""

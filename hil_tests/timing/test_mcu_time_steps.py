@@ -1,6 +1,6 @@
 """MCU.delay_us and MCU.run spend time exactly as clock.advance would: the same carried
 picoseconds, the same end time, and every event that falls due fired at its own time, whether
-or not they step ``now_ns`` themselves (nothing due before the end)."""
+or not one falls due before the end."""
 
 from __future__ import annotations
 
