@@ -230,8 +230,6 @@ class L3G4200D(SensorChip):
         self._pin_active = {"INT1": False, "DRDY": False}
         self._int1_level: int | None = None  # the levels last driven (None: not yet driven)
         self._drdy_level: int | None = None
-        # a CTRL_REG3 routing nothing whose inactive levels are driven (None: evaluate anew)
-        self._idle_c3: int | None = None
         self._int1_hold = False
         self._event: Event | None = None
         self._use_h = self._use_2 = False
@@ -841,7 +839,6 @@ class L3G4200D(SensorChip):
             self._int1_level = None
         else:
             self._drdy_level = None
-        self._idle_c3 = None
         pin.set_refresh(self.sync)
         pin.add_listen_hook(self._on_listen)
         self._pins_changed()
@@ -855,15 +852,11 @@ class L3G4200D(SensorChip):
         """Drive the connected pins from the state; keep an event for the next possible edge.
 
         A pin is driven when its level differs from the one this chip drove last (the chip is
-        the only driver of its outputs, so the line keeps that level meanwhile). While
-        CTRL_REG3 routes nothing, both pins are inactive whatever the state: once their levels
-        for that CTRL_REG3 are driven, there is nothing to evaluate until it changes."""
+        the only driver of its outputs, so the line keeps that level meanwhile)."""
         if not self._pins:
             return
-        c3 = self.regs.values[CTRL_REG3]
         int1, drdy = self._int1_pin, self._drdy_pin
-        if c3 != self._idle_c3:
-            self._drive_pins(c3, int1, drdy)
+        self._drive_pins(self.regs.values[CTRL_REG3], int1, drdy)
         if (int1 is not None and int1.has_listeners) or (drdy is not None and drdy.has_listeners):
             self._arm()
 
@@ -871,10 +864,8 @@ class L3G4200D(SensorChip):
         """Set both pins' activity from the state and drive the levels that changed."""
         if c3 & PIN_SOURCES:
             int1_active, drdy_active = self._pin_sources_active(c3)
-            self._idle_c3 = None
         else:  # nothing routed to either pin: both inactive
             int1_active = drdy_active = False
-            self._idle_c3 = c3
         pin_active = self._pin_active
         pin_active["INT1"] = int1_active
         pin_active["DRDY"] = drdy_active

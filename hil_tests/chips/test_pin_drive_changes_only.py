@@ -37,7 +37,7 @@ routings = st.tuples(st.integers(0, 255), st.integers(0, 255), st.booleans(),
 def _forget_driven_levels(chip: ADXL345 | L3G4200D) -> None:
     """Make ``chip`` drive its pins on every update (what it drove always reads unknown)."""
     names = (("_pin_levels",) if isinstance(chip, ADXL345)
-             else ("_int1_level", "_drdy_level", "_idle_c3"))
+             else ("_int1_level", "_drdy_level"))
     forgetful = {name: property(lambda self: None, lambda self, value: None) for name in names}
     cls = type(chip)
     chip.__class__ = type(f"{cls.__name__}DrivingAlways", (cls,), forgetful)
