@@ -375,19 +375,28 @@ class MCU:
     # -- HAL Compute ----------------------------------------------------------------------------
     def run(self, routine: str, fn: Callable[..., T], *args: Any) -> T:
         """Run ``fn(*args)`` and spend the routine's modelled compute time."""
-        ps = self._routine_ps.get(routine) if type(routine) is str else None
-        if ps is None:
+        try:
+            ps = self._routine_ps[routine]
+        except (KeyError, TypeError):
             ps = self._lookup(routine)
-        trace = self.trace
+        if self.trace is not None:
+            return self._run_traced(routine, ps, fn, args)
+        try:
+            return fn(*args)
+        finally:
+            ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
+            self.clock.advance(ns)
+
+    def _run_traced(self, routine: str, ps: int, fn: Callable[..., T], args: tuple) -> T:
+        """:meth:`run` with the routine's start and duration appended to ``trace``."""
         clock = self.clock
-        start = clock.now_ns if trace is not None else 0
+        start = clock.now_ns
         try:
             return fn(*args)
         finally:
             ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
             clock.advance(ns)
-            if trace is not None:
-                trace.append((routine, start, clock.now_ns - start))
+            self.trace.append((routine, start, clock.now_ns - start))
 
     # -- HAL Delay and Clock --------------------------------------------------------------------
     def delay_us(self, us: float) -> None:
