@@ -51,7 +51,8 @@ class _Slot:
     mode: int
     lsb_first: bool
     mismatch_reported: bool = False
-    # the bus's mode and bit order are the device's own (set by SPIBus whenever either changes)
+    # the bus's mode and bit order are the device's own, and the bus has no set-up time and no
+    # log (set by SPIBus whenever any of these changes): what ``transfer``'s fast paths need
     direct: bool = False
     # the device's one-call frame, or None (set whenever the slot's device is set)
     frame: FrameCall | None = None
@@ -81,10 +82,11 @@ class SPIBus:
         self.misuse = misuse or MisuseLog()
         self._slots: dict[int, _Slot] = {}
         self._selected: int | None = None
-        self.cs_setup_ns = cs_setup_ns
+        self._cs_setup_ns = 0
+        self._log: list[tuple[int, int, int, bytes, bytes]] | None = None
         self.set_clock(hz)
         self.set_mode(mode, lsb_first)
-        self.log: list[tuple[int, int, int, bytes, bytes]] | None = None
+        self.cs_setup_ns = cs_setup_ns
         self._carry_ps = 0
 
     # -- configuration --------------------------------------------------------------------------
@@ -98,6 +100,19 @@ class SPIBus:
         check_choice("mode", mode, (0, 1, 2, 3))
         self._mode = mode
         self._lsb_first = bool(lsb_first)
+        self._mark_all_direct()
+
+    @property
+    def cs_setup_ns(self) -> int:
+        """Time from chip select low to the first clock edge (0: none)."""
+        return self._cs_setup_ns
+
+    @cs_setup_ns.setter
+    def cs_setup_ns(self, ns: int) -> None:
+        self._cs_setup_ns = ns
+        self._mark_all_direct()
+
+    def _mark_all_direct(self) -> None:
         for slot in self._slots.values():
             self._mark_direct(slot)
 
@@ -112,7 +127,8 @@ class SPIBus:
         return self._lsb_first
 
     def _mark_direct(self, slot: _Slot) -> None:
-        slot.direct = slot.mode == self.mode and slot.lsb_first == self.lsb_first
+        slot.direct = (slot.mode == self._mode and slot.lsb_first == self._lsb_first
+                       and not self._cs_setup_ns and self._log is None)
 
     def attach(self, cs: int, device: SPITarget, mode: int = 0, lsb_first: bool = False) -> None:
         """Wire ``device`` to chip select ``cs``; ``mode`` and bit order are what it expects."""
@@ -152,6 +168,16 @@ class SPIBus:
         """Record (cs, start_ns, end_ns, mosi, miso) of every exchange in ``self.log``."""
         self.log = [] if enabled else None
 
+    @property
+    def log(self) -> list[tuple[int, int, int, bytes, bytes]] | None:
+        """The exchanges recorded since :meth:`enable_log`, or None when not recording."""
+        return self._log
+
+    @log.setter
+    def log(self, log: list[tuple[int, int, int, bytes, bytes]] | None) -> None:
+        self._log = log
+        self._mark_all_direct()
+
     # -- frames ---------------------------------------------------------------------------------
     def select(self, cs: int) -> None:
         """Pull chip select ``cs`` low (a frame begins)."""
@@ -161,8 +187,8 @@ class SPIBus:
         if slot is None:
             raise ConfigError("cs", cs, f"a wired chip select of {self.name}: {self.chip_selects}")
         self._selected = cs
-        if self.cs_setup_ns:
-            self.clock.advance(self.cs_setup_ns)
+        if self._cs_setup_ns:
+            self.clock.advance(self._cs_setup_ns)
         slot.device.spi_select()
 
     def deselect(self) -> None:
@@ -186,35 +212,34 @@ class SPIBus:
         miso = self._as_seen(slot, miso, idle_bit=1)
         ns, self._carry_ps = divmod(self._carry_ps + len(mosi) * self._byte_ps, 1000)
         self.clock.advance(ns)
-        if self.log is not None:
-            self.log.append((cs, start, self.clock.now_ns, mosi, miso))
+        if self._log is not None:
+            self._log.append((cs, start, self.clock.now_ns, mosi, miso))
         return miso
 
     def transfer(self, cs: int, data: bytes) -> bytes:
         """One whole frame: select, exchange ``data``, deselect.
 
         The firmware's every command, so it has fast paths, for a wired chip select with
-        nothing else selected, no set-up time, no log and the device's own mode and bit order.
-        A device with a one-call frame (``spi_frame``, above) gets the frame in that call when
-        no clock event falls due before the frame ends: nothing outside the device can act
-        between its instants then. Otherwise :meth:`select`, :meth:`exchange` and
-        :meth:`deselect` run in one body (the device sees the same calls with the same bytes at
-        the same times), the exchange's time spent by stepping ``now_ns`` while it ends before
-        the clock's horizon, as ``advance`` would.
+        nothing else selected, no set-up time, no log and the device's own mode and bit order
+        (the slot's ``direct``). A device with a one-call frame (``spi_frame``, above) gets the
+        frame in that call when no clock event falls due before the frame ends: nothing outside
+        the device can act between its instants then. Otherwise :meth:`select`,
+        :meth:`exchange` and :meth:`deselect` run in one body (the device sees the same calls
+        with the same bytes at the same times), the exchange's time spent by stepping
+        ``now_ns`` while it ends before the clock's horizon, as ``advance`` would.
         """
         slot = self._slots.get(cs)
-        if slot is None or not slot.direct or self._selected is not None or self.cs_setup_ns \
-                or self.log is not None:
+        if slot is None or not slot.direct or self._selected is not None:
             self.select(cs)
             try:
                 return self.exchange(data)
             finally:
                 self.deselect()
-        mosi = bytes(data)
+        mosi = data if type(data) is bytes else bytes(data)
         clock = self.clock
+        ps = self._carry_ps + len(mosi) * self._byte_ps
         frame = slot.frame
         if frame is not None:
-            ps = self._carry_ps + len(mosi) * self._byte_ps
             start = clock.now_ns
             end = start + ps // 1000
             if end < clock.horizon_ns:
@@ -230,7 +255,6 @@ class SPIBus:
         device.spi_select()
         try:
             miso = bytes(device.spi_exchange(mosi))
-            ps = self._carry_ps + len(mosi) * self._byte_ps
             self._carry_ps = ps % 1000
             t = clock.now_ns + ps // 1000
             if t < clock.horizon_ns:

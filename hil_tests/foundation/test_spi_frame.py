@@ -84,3 +84,27 @@ def test_a_replaced_device_brings_its_own_frame():
     bus.replace_device(0, one_call)
     bus.transfer(0, b"\x01\x02")
     assert one_call.one_call_frames == 1
+
+
+def test_set_up_time_and_logging_set_after_wiring_take_the_general_frame():
+    """The slot's ``direct`` flag (which lets ``transfer`` skip select/exchange/deselect) is
+    recomputed when the bus gets a CS set-up time or a log after the device was attached."""
+    clock = VirtualClock()
+    bus = SPIBus(clock, hz=1_000_000)
+    device = OneCallTarget(clock)
+    bus.attach(0, device)
+    bus.transfer(0, b"\x01")
+    assert device.one_call_frames == 1
+    bus.cs_setup_ns = 500
+    bus.transfer(0, b"\x02")
+    assert device.one_call_frames == 1
+    assert device.events[-3:] == [("select", 8_500), ("exchange", 8_500, b"\x02"),
+                                  ("deselect", 16_500)]
+    bus.cs_setup_ns = 0
+    bus.enable_log()
+    miso = bus.transfer(0, b"\x03")
+    assert device.one_call_frames == 1
+    assert bus.log == [(0, 16_500, 24_500, b"\x03", miso)]
+    bus.enable_log(False)
+    bus.transfer(0, b"\x04")
+    assert device.one_call_frames == 2
