@@ -23,10 +23,15 @@ if TYPE_CHECKING:
     from ..clock import VirtualClock
     from .nrf24l01 import NRF24L01
 
-_IDLE, _READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD, _ACTIVATE, _IGNORE, _WIDTH = range(8)
+# the kinds a one-call frame carries out in line (NRF24L01Port.spi_frame) come first, reads
+# before writes, so that ``spi_frame`` tells them apart by comparing with ``_LAST_READ`` and
+# ``_LAST_FRAME_KIND``
+_READ, _READ_PAYLOAD, _WRITE_REG, _WRITE_PAYLOAD, _WIDTH, _ACTIVATE, _IGNORE, _IDLE = range(8)
+_LAST_READ, _LAST_FRAME_KIND = _READ_PAYLOAD, _WRITE_PAYLOAD
 _READ_KINDS = (_READ, _READ_PAYLOAD, _WIDTH)
 _ZEROS = bytes(64)
 _ZEROS_LEN = len(_ZEROS)
+_ZERO_RUNS = tuple(bytes(n) for n in range(_ZEROS_LEN + 1))  # MISO of n written data bytes
 _BYTES = tuple(bytes((value,)) for value in range(256))
 
 
@@ -48,12 +53,10 @@ def _kind(cmd: int) -> int:
 
 
 _KIND_OF = tuple(_kind(cmd) for cmd in range(256))
-# the kinds a one-call frame carries out in line (NRF24L01Port.spi_frame)
-_FRAME_KINDS = frozenset((_READ, _WRITE_REG, _WRITE_PAYLOAD, _READ_PAYLOAD))
 
 
 def _zeros(n: int) -> bytes:
-    return _ZEROS[:n] if n <= _ZEROS_LEN else bytes(n)
+    return _ZERO_RUNS[n] if n <= _ZEROS_LEN else bytes(n)
 
 
 class NRF24L01Port:
@@ -136,7 +139,7 @@ class NRF24L01Port:
         chip = self.chip
         n = len(data)
         kind = _KIND_OF[data[0]] if n > 1 else _IDLE
-        if kind not in _FRAME_KINDS or clock is not chip.clock or self._pending is not None:
+        if kind > _LAST_FRAME_KIND or clock is not chip.clock or self._pending is not None:
             self.spi_select()
             miso = self.spi_exchange(data)
             clock.now_ns = end_ns
@@ -144,12 +147,14 @@ class NRF24L01Port:
             return miso
         cmd = data[0]
         status = _BYTES[self._values[r.STATUS]]
-        if kind in _READ_KINDS:  # the register or the payload, 0x00 past its end
+        if kind <= _LAST_READ:  # the register or the payload, 0x00 past its end
             out = (chip.register_bytes(cmd & r.REGISTER_MASK) if kind == _READ
-                   else chip.rx_head_payload())[:n - 1]
-            miso = status + out + _zeros(n - 1 - len(out)) if len(out) < n - 1 else status + out
+                   else chip.rx_head_payload())
+            missing = n - 1 - len(out)
+            miso = (status + out + _zeros(missing) if missing > 0
+                    else status + out[:n - 1] if missing else status + out)
         else:  # MISO is 0x00 during written data bytes
-            miso = status + _zeros(n - 1)
+            miso = status + (_ZERO_RUNS[n - 1] if n <= _ZEROS_LEN else bytes(n - 1))
         clock.now_ns = end_ns
         if (end_ns - start_ns) * 1000 + 1000 < n * self._min_byte_ps:
             self._x_start = start_ns
