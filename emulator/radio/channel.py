@@ -47,6 +47,8 @@ from .interference import OccupancyProcess
 from .propagation import carrier_frequency_hz, path_loss_db, wavelength_m
 from .receiver import bit_error_rate
 
+_log10 = math.log10
+
 # Datasheet section 5: sensitivity at 0.1 % BER, and the co-channel C/I for an nRF-modulated
 # interferer, per air data rate.
 DATASHEET_SENSITIVITY_DBM = MappingProxyType({250_000: -94.0, 1_000_000: -85.0,
@@ -171,15 +173,19 @@ class _Arrival:
 
 
 class _Node:
-    """An attached radio with what only its location knows: arrivals and foreign occupancy."""
+    """An attached radio with what only its location knows: arrivals and foreign occupancy,
+    and the other radios its packets reach with the key of each pair (``peers``: set by
+    :meth:`RadioChannel.attach` for every node whenever a radio is attached, the only change
+    of who is on the channel)."""
 
-    __slots__ = ("arrivals", "index", "occupancy", "radio")
+    __slots__ = ("arrivals", "index", "occupancy", "peers", "radio")
 
     def __init__(self, radio: AirReceiver, index: int) -> None:
         self.radio = radio
         self.index = index
         self.arrivals: list[_Arrival] = []
         self.occupancy: dict[int, OccupancyProcess] = {}
+        self.peers: tuple[tuple[_Node, tuple[int, int]], ...] = ()
 
 
 # Sub-stream keys under the channel's SeedSequence: fading per pair, bit errors per direction,
@@ -268,6 +274,9 @@ class RadioChannel:
         node = _Node(radio, len(self._nodes))
         self._nodes.append(node)
         self._node_of[id(radio)] = node
+        for each in self._nodes:
+            each.peers = tuple((other, self._pair_key(each, other)) for other in self._nodes
+                               if other is not each)
 
     def _node(self, radio: object, argument: str) -> _Node:
         node = self._node_of.get(id(radio))
@@ -334,24 +343,30 @@ class RadioChannel:
             raise ConfigError("packet.nbits", packet.nbits,
                               f"from 1 to 8 x len(bits) = {8 * len(packet.bits)}")
         self.stats.transmissions += 1
-        if packet.duration_ns > self._longest_ns:
-            self._longest_ns = packet.duration_ns
-        end_ns = packet.end_ns
+        duration_ns = packet.duration_ns
+        if duration_ns > self._longest_ns:
+            self._longest_ns = duration_ns
+        start_ns = packet.start_ns
+        end_ns = start_ns + duration_ns
         now_ns = self.clock.now_ns
         due_ns = end_ns if end_ns > now_ns else now_ns
         rf_channel = packet.rf_channel
         tx_power_dbm = packet.tx_power_dbm
-        for node in self._nodes:
-            if node is sender:
-                continue
-            key = self._pair_key(sender, node)
+        fading = self._fading
+        for node, key in sender.peers:
             distance = self._pair_distance.get(key, self._distance_m)
             if self.faults is not None:
                 for fault in self.faults:
                     distance = fault.distance_m(packet, node.radio, distance)
-            gain = self._fading_of(key, rf_channel).power_gain(packet.start_ns)
-            power = (self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
-                     + 10.0 * math.log10(max(gain, 1e-300)))
+            process = fading.get(key)
+            if process is None:
+                process = self._fading_of(key, rf_channel)
+            gain = process.power_gain(start_ns)
+            mean = self._mean_power.get((tx_power_dbm, distance, rf_channel))
+            if mean is None:
+                mean = self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
+            # (max(gain, 1e-300) as a comparison: the same value, NaN included)
+            power = mean + 10.0 * _log10(1e-300 if gain < 1e-300 else gain)
             arrival = _Arrival(packet, sender, power, end_ns)
             node.arrivals.append(arrival)
             self.clock.schedule_at(due_ns, self._deliver, node, arrival)
@@ -371,9 +386,12 @@ class RadioChannel:
         start_ns = packet.start_ns
         end_ns = arrival.end_ns
         mask = noise_error_mask(errors, nbits, total,
-                                model.bit_error_rate(arrival.power_dbm, rate))
-        spans = self._occupancy_of(node, packet.rf_channel).busy_spans(start_ns, end_ns,
-                                                                       forget_ns)
+                                bit_error_rate(arrival.power_dbm, model.sensitivity_dbm[rate],
+                                               model.sensitivity_ber))
+        occupancy = node.occupancy.get(packet.rf_channel)
+        if occupancy is None:
+            occupancy = self._occupancy_of(node, packet.rf_channel)
+        spans = occupancy.busy_spans(start_ns, end_ns, forget_ns)
         if spans:
             self.stats.interference_hits += 1
         capture_db = model.capture_ratio_db[rate]

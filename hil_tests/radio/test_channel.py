@@ -41,6 +41,21 @@ def test_every_other_radio_receives_at_the_packets_end():
     assert channel.stats.transmissions == 1 and channel.stats.deliveries == 2
 
 
+def test_a_radio_attached_after_traffic_receives_the_next_packets():
+    """Each radio's list of peers (who its packets reach) is rebuilt on every attach."""
+    channel, uav, ground = link(5.0)
+    bits, nbits = _bits()
+    channel.transmit(air_packet(uav, 1_000, bits, nbits))
+    channel.clock.advance(10_000_000)
+    third = Recorder("third").attach_to(channel)
+    channel.transmit(air_packet(uav, 11_000_000, bits, nbits))
+    channel.transmit(air_packet(third, 22_000_000, bits, nbits))
+    channel.clock.advance(20_000_000)
+    assert [rx.packet.sender for rx in ground.received] == [uav, uav, third]
+    assert [rx.packet.sender for rx in third.received] == [uav]
+    assert [rx.packet.sender for rx in uav.received] == [third]
+
+
 def test_received_power_is_the_mean_plus_a_fade_of_mean_one():
     channel, uav, ground = link(150.0, seed=3)
     bits, nbits = _bits()
