@@ -148,6 +148,8 @@ def encode(address: int, address_bytes: int, pcf: int | None, payload: bytes,
     """
     address &= (1 << 8 * address_bytes) - 1
     crc = CRC_BY_BYTES[crc_bytes]
+    if pcf is None:
+        return _byte_aligned_frame(address, address_bytes, payload, crc_bytes, crc)
     value = address
     nbits = 8 * address_bytes
     state = _address_crc(address, address_bytes, crc_bytes)
@@ -166,6 +168,17 @@ def encode(address: int, address_bytes: int, pcf: int | None, payload: bytes,
         nbits += crc.width
     pad = -nbits % 8
     return (value << pad).to_bytes((nbits + pad) // 8, "big"), nbits
+
+
+def _byte_aligned_frame(address: int, address_bytes: int, payload: bytes, crc_bytes: int,
+                        crc: CRC | None) -> tuple[bytes, int]:
+    """A ShockBurst frame (no PCF): address, payload and CRC each whole bytes, so the frame is
+    their bytes joined -- what the bit assembly of :func:`encode` gives with no padding."""
+    frame = address.to_bytes(address_bytes, "big") + payload
+    if crc is not None:
+        state = crc.update_bytes(_address_crc(address, address_bytes, crc_bytes), payload)
+        frame += state.to_bytes(crc.bytes, "big")
+    return frame, 8 * len(frame)
 
 
 @lru_cache(maxsize=1024)

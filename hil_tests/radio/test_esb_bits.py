@@ -79,3 +79,20 @@ def test_update_bits_of_any_count_is_the_bitwise_shift_register(value, nbits, st
 
     assert CRC16.update_bits(start, value, nbits) == stepped(start, 16, 0x1021)
     assert CRC8.update_bits(start & 0xFF, value, nbits) == stepped(start & 0xFF, 8, 0x07)
+
+
+@given(st.integers(0, (1 << 40) - 1), st.sampled_from([2, 3, 4, 5]), st.binary(max_size=32),
+       st.sampled_from([0, 1, 2]))
+def test_shockburst_frames_are_their_fields_joined_with_the_bitwise_crc(address, aw, payload,
+                                                                        crc_bytes):
+    # a frame without PCF is built from whole bytes (esb._byte_aligned_frame); it must be the
+    # section 4.1 field layout with the section 4.3 shift register over address and payload
+    from emulator.radio.esb import CRC_BY_BYTES, encode
+    on_air = (address & ((1 << 8 * aw) - 1)).to_bytes(aw, "big")
+    fields = [(b, 8) for b in on_air + payload]
+    body, nbits = pack_fields(fields)
+    crc = CRC_BY_BYTES[crc_bytes]
+    if crc is not None:
+        register = crc.update_bits(crc.init, int.from_bytes(body, "big"), nbits)
+        fields.append((register, 8 * crc_bytes))
+    assert encode.__wrapped__(address, aw, None, payload, crc_bytes) == pack_fields(fields)
