@@ -91,7 +91,11 @@ def unpack_telemetry(payload: bytes) -> Telemetry:
     flags = _STATUS_OF.get(status)
     if flags is None:
         flags = _STATUS_OF[status] = Status(status)
-    return Telemetry(seq, pitch / CENTI, roll / CENTI, yaw / CENTI, flags)
+    return _new_tuple(Telemetry, (seq, pitch / CENTI, roll / CENTI, yaw / CENTI, flags))
+
+
+# a named tuple built from its fields' tuple in C (its own constructor is a Python function)
+_new_tuple = tuple.__new__
 
 
 # Status(value) for each status word seen: the enum returns the same (cached) member for a

@@ -40,6 +40,8 @@ _HEADER = FRAME_HEADER.size
 _CRC_SIZE = FRAME_CRC.size
 _FIRST_SYNC = FRAME_SYNC[0]
 _BYTES_LIKE = (bytes, bytearray, memoryview)
+# a named tuple built from its fields' tuple in C (its own constructor is a Python function)
+_new_tuple = tuple.__new__
 
 
 class Frame(NamedTuple):
@@ -145,22 +147,25 @@ class FrameDecoder:
         size = len(buf)
         frames: list[Frame] = []
         max_payload = self.max_payload
+        sequence = self.sequence
         pos = 0
-        while True:
+        skipped = 0
+        good_bytes = 0
+        while pos < size:  # (from the end of the buffer the search finds nothing to skip)
             start = buf.find(FRAME_SYNC, pos)
             if start < 0:
-                keep = size - 1 if size > pos and buf[-1] == _FIRST_SYNC else size
-                self.skipped_bytes += keep - pos
+                keep = size - 1 if buf[-1] == _FIRST_SYNC else size
+                skipped += keep - pos
                 pos = keep
                 break
-            self.skipped_bytes += start - pos
+            skipped += start - pos
             pos = start
             if size - start < _HEADER:
                 break
             length = buf[start + 2]
             if length > max_payload:
                 self.bad_length += 1
-                self.skipped_bytes += 1
+                skipped += 1
                 pos = start + 1
                 continue
             end = start + length + FRAME_OVERHEAD
@@ -168,23 +173,30 @@ class FrameDecoder:
                 if not final:
                     break
                 self.unfinished += 1
-                self.skipped_bytes += 1
+                skipped += 1
                 pos = start + 1
                 continue
             body_end = end - _CRC_SIZE
-            (received_crc,) = FRAME_CRC.unpack_from(buf, body_end)
-            if frame_crc(buf[start + 2:body_end]) != received_crc:
+            # the little-endian CRC and SEQ fields (FRAME_CRC, FRAME_HEADER) read as bytes
+            if frame_crc(buf[start + 2:body_end]) != buf[body_end] | buf[body_end + 1] << 8:
                 self.corrupt += 1
-                self.skipped_bytes += 1
+                skipped += 1
                 pos = start + 1
                 continue
-            _, _, seq = FRAME_HEADER.unpack_from(buf, start)
-            frames.append(Frame(seq, bytes(buf[start + _HEADER:body_end])))
-            self.sequence.update(seq)
-            self.frames += 1
-            self.frame_bytes += end - start
+            seq = buf[start + 3] | buf[start + 4] << 8
+            frames.append(_new_tuple(Frame, (seq, bytes(buf[start + _HEADER:body_end]))))
+            sequence.update(seq)
+            good_bytes += end - start
             pos = end
-        del buf[:pos]
+        if skipped:
+            self.skipped_bytes += skipped
+        if frames:
+            self.frames += len(frames)
+            self.frame_bytes += good_bytes
+        if pos == size:
+            buf.clear()
+        else:
+            del buf[:pos]
         return frames
 
 
@@ -199,13 +211,14 @@ class TelemetryMonitor:
     def decode(self, frames: list[Frame]) -> list[Telemetry]:
         """Telemetry samples of ``frames`` (a payload that is not telemetry is counted)."""
         samples = []
-        for frame in frames:
+        air = self.air
+        for _, payload in frames:
             try:
-                sample = unpack_telemetry(frame.payload)
+                sample = unpack_telemetry(payload)
             except ValueError:
                 self.bad_payloads += 1
                 continue
-            self.air.update(sample.seq)
+            air.update(sample.seq)
             samples.append(sample)
         return samples
 

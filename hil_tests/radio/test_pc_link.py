@@ -203,3 +203,51 @@ def test_emulated_uart_stream_reaches_a_serial_program_through_the_pty():
             assert pc.bytes_received == 20 * 17
         finally:
             client.close()
+
+
+def _reference_decode(stream: bytes) -> tuple[list[Frame], dict]:
+    """The module docstring's rules applied to a whole stream at once, one position at a time:
+    a sync, a length within 32, the whole frame, a good CRC; else one byte on."""
+    import binascii
+    import struct
+    frames, counts, pos = [], dict(corrupt=0, bad_length=0, unfinished=0, skipped=0), 0
+    while pos < len(stream):
+        if stream[pos:pos + 2] != b"\xa5\x5a" or len(stream) - pos < 5:
+            counts["skipped"] += 1
+            pos += 1
+            continue
+        length = stream[pos + 2]
+        end = pos + 7 + length
+        if length > MAX_FRAME_PAYLOAD:
+            counts["bad_length"] += 1
+        elif end > len(stream):
+            counts["unfinished"] += 1
+        elif binascii.crc_hqx(stream[pos + 2:end - 2], 0xFFFF) != struct.unpack_from(
+                "<H", stream, end - 2)[0]:
+            counts["corrupt"] += 1
+        else:
+            frames.append(Frame(struct.unpack_from("<H", stream, pos + 3)[0],
+                                stream[pos + 5:end - 2]))
+            pos = end
+            continue
+        counts["skipped"] += 1
+        pos += 1
+    return frames, counts
+
+
+@given(st.lists(st.one_of(st.binary(max_size=12),
+                          st.tuples(st.integers(0, 65535), payloads).map(
+                              lambda f: encode_frame(*f)),
+                          st.sampled_from([b"\xa5", b"\xa5\x5a", b"\xa5\x5a\x40"])),
+                max_size=8),
+       st.lists(st.integers(0, 10_000), max_size=8))
+def test_the_streaming_decoder_counts_as_the_whole_stream_rules_say(parts, cuts):
+    stream = b"".join(parts)
+    frames, decoder = _decode(stream, cuts)
+    wanted, counts = _reference_decode(stream)
+    assert frames == wanted
+    assert (decoder.corrupt, decoder.bad_length, decoder.unfinished) == (
+        counts["corrupt"], counts["bad_length"], counts["unfinished"])
+    assert decoder.skipped_bytes + decoder.truncated_bytes == counts["skipped"]
+    assert decoder.frames == len(wanted)
+    assert decoder.frame_bytes == sum(7 + len(f.payload) for f in wanted)
