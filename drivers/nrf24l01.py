@@ -72,6 +72,11 @@ class RadioConfigError(ValueError):
         super().__init__(f"{argument}={value!r} is not allowed: {allowed}")
 
 
+# a result of every packet built from its fields' tuple in C (the named tuple's own constructor
+# is a Python function); all six fields are given
+_new_tuple = tuple.__new__
+
+
 class TxResult(NamedTuple):
     """What became of one packet (immutable; a named tuple, one is made per packet).
 
@@ -394,8 +399,8 @@ class NRF24L01Driver:
         lost = bool(status & _MAX_RT)
         if lost:
             self.command(_FLUSH_TX)
-        return TxResult(bool(status & _TX_DS), retransmits, lost, False, ack_payload,
-                        clock.monotonic_ns() - start)
+        return _new_tuple(TxResult, (bool(status & _TX_DS), retransmits, lost, False,
+                                     ack_payload, clock.monotonic_ns() - start))
 
     def _give_up(self, start: int) -> TxResult:
         observe = self.read_register(_OBSERVE_TX)[0]

@@ -71,6 +71,9 @@ _RX_P_NO_EMPTY = r.RX_P_NO_EMPTY << 1
 _PCF_MASK = (1 << esb.PCF_BITS) - 1
 _OFF, _STARTUP, _STANDBY_I, _STANDBY_II, _PTX, _PRX, _CARRIER = range(7)
 _ACTIVE = (_PTX, _PRX, _CARRIER)
+# the packets of every transmission are built from their fields' tuple in C (the named tuple's
+# own constructor is a Python function); all nine fields are given
+_new_tuple = tuple.__new__
 
 
 @dataclass(frozen=True)
@@ -650,8 +653,8 @@ class NRF24L01(RegisterChip):
         bits, nbits = esb.encode(cfg.tx_address, cfg.aw, pcf, payload, cfg.crc_bytes)
         now = self.clock.now_ns
         duration = (esb.PREAMBLE_BITS + nbits) * cfg.bit_ns
-        packet = AirPacket(self, cfg.channel, cfg.rate, bits, nbits, now, duration,
-                           cfg.tx_power_dbm)
+        packet = _new_tuple(AirPacket, (self, cfg.channel, cfg.rate, bits, nbits, now, duration,
+                                        cfg.tx_power_dbm, esb.PREAMBLE_BITS))
         self._on_air = packet
         self._last_sent = entry
         end = self._air_end_ns = now + duration
@@ -759,7 +762,7 @@ class NRF24L01(RegisterChip):
             return
         cut = self._cut_at(packet)
         start = packet.start_ns
-        end = packet.end_ns
+        end = start + packet.duration_ns
         if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
             self._detect_power(start, end if cut is None else cut)
         if packet.data_rate_bps != cfg.rate or start < self._rx_since_ns \
@@ -850,8 +853,8 @@ class NRF24L01(RegisterChip):
         bits, nbits = esb.encode(cfg.pipe_address[pipe], cfg.aw, pcf, payload, cfg.crc_bytes)
         now = self.clock.now_ns
         duration = (esb.PREAMBLE_BITS + nbits) * cfg.bit_ns
-        packet = AirPacket(self, cfg.channel, cfg.rate, bits, nbits, now, duration,
-                           cfg.tx_power_dbm)
+        packet = _new_tuple(AirPacket, (self, cfg.channel, cfg.rate, bits, nbits, now, duration,
+                                        cfg.tx_power_dbm, esb.PREAMBLE_BITS))
         self._ack_sent[pipe] = entry
         self._ack_end_ns = now + duration
         self._rx_since_ns = self._ack_end_ns + T_STBY2A_NS
