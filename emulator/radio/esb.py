@@ -137,27 +137,33 @@ def _address_crc(address: int, address_bytes: int, crc_bytes: int) -> int:
     return crc.update_bytes(crc.init, address.to_bytes(address_bytes, "big"))
 
 
-@lru_cache(maxsize=1024)
 def encode(address: int, address_bytes: int, pcf: int | None, payload: bytes,
            crc_bytes: int) -> tuple[bytes, int]:
     """A frame's bits after the preamble, packed MSB first, and their number.
 
     ``address`` is the register value; its low ``address_bytes`` bytes go on air, the
-    highest-numbered byte first. ``pcf`` is None for a ShockBurst frame. Frames that repeat
-    (ACKs, retransmissions) come from a cache.
+    highest-numbered byte first. ``pcf`` is None for a ShockBurst frame. Enhanced ShockBurst
+    frames that repeat (ACKs, retransmissions) come from a cache; a ShockBurst frame is its
+    bytes joined, which costs less than a look-up.
     """
     address &= (1 << 8 * address_bytes) - 1
-    crc = CRC_BY_BYTES[crc_bytes]
     if pcf is None:
-        return _byte_aligned_frame(address, address_bytes, payload, crc_bytes, crc)
-    value = address
-    nbits = 8 * address_bytes
+        return _byte_aligned_frame(address, address_bytes, payload, crc_bytes,
+                                   CRC_BY_BYTES[crc_bytes])
+    return _esb_frame(address, address_bytes, pcf, payload, crc_bytes)
+
+
+@lru_cache(maxsize=1024)
+def _esb_frame(address: int, address_bytes: int, pcf: int, payload: bytes,
+               crc_bytes: int) -> tuple[bytes, int]:
+    """An Enhanced ShockBurst frame of an address already cut to its width: the 9-bit PCF puts
+    what follows off the byte grid, so the fields are assembled as one integer."""
+    crc = CRC_BY_BYTES[crc_bytes]
+    value = address << PCF_BITS | pcf
+    nbits = 8 * address_bytes + PCF_BITS
     state = _address_crc(address, address_bytes, crc_bytes)
-    if pcf is not None:
-        value = value << PCF_BITS | pcf
-        nbits += PCF_BITS
-        if crc is not None:
-            state = crc.update_bits(state, pcf, PCF_BITS)
+    if crc is not None:
+        state = crc.update_bits(state, pcf, PCF_BITS)
     if payload:
         value = value << 8 * len(payload) | int.from_bytes(payload, "big")
         nbits += 8 * len(payload)

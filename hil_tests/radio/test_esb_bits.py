@@ -95,4 +95,4 @@ def test_shockburst_frames_are_their_fields_joined_with_the_bitwise_crc(address,
     if crc is not None:
         register = crc.update_bits(crc.init, int.from_bytes(body, "big"), nbits)
         fields.append((register, 8 * crc_bytes))
-    assert encode.__wrapped__(address, aw, None, payload, crc_bytes) == pack_fields(fields)
+    assert encode(address, aw, None, payload, crc_bytes) == pack_fields(fields)
