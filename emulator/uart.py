@@ -104,18 +104,21 @@ class UART:
     # -- transmit -------------------------------------------------------------------------------
     def write(self, data: bytes) -> int:
         """Queue ``data`` for transmission; returns the number of bytes queued."""
-        data = bytes(data)
-        if not data:
+        if type(data) is not bytes:
+            data = bytes(data)
+        count = len(data)
+        if not count:
             return 0
         now_ps = self.clock.now_ns * 1000
-        start = max(now_ps, self._line_free_ps)
+        free_ps = self._line_free_ps
+        start = now_ps if now_ps > free_ps else free_ps
         step = self.format.byte_ps
-        self._line_free_ps = start + step * len(data)
-        self.bytes_sent += len(data)
+        self._line_free_ps = start + step * count
+        self.bytes_sent += count
         peer = self.peer
         if peer is not None:
             peer._arrive(self, start, step, data)
-        return len(data)
+        return count
 
     @property
     def tx_done_ns(self) -> int:
