@@ -47,7 +47,7 @@ from .interference import OccupancyProcess
 from .propagation import carrier_frequency_hz, path_loss_db, wavelength_m
 from .receiver import bit_error_rate
 
-_log10 = math.log10
+_log, _log10 = math.log, math.log10
 
 # Datasheet section 5: sensitivity at 0.1 % BER, and the co-channel C/I for an nRF-modulated
 # interferer, per air data rate.
@@ -429,10 +429,11 @@ def noise_error_mask(draws: UniformDraws, nbits: int, total: int, ber: float) ->
     if ber <= 0.0:
         return 0
     step = math.log1p(-ber)
+    uniform = draws.uniform
     mask = 0
     i = -1
     while True:
-        gap = math.log(draws.open_uniform()) / step
+        gap = _log(1.0 - uniform()) / step  # (the stream's open_uniform(), in line)
         if gap >= nbits - i:
             return mask
         i += 1 + int(gap)

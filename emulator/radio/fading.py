@@ -25,6 +25,8 @@ import numpy as np
 from .draws import UniformDraws
 
 CLARKE_COHERENCE_FACTOR = 0.423
+_sqrt, _log, _exp, _cos, _sin = math.sqrt, math.log, math.exp, math.cos, math.sin
+_TWO_PI = 2.0 * math.pi
 
 
 def k_factor_linear(k_db: float) -> float:
@@ -55,14 +57,15 @@ class FadingProcess:
     def power_gain(self, time_ns: float) -> float:
         """g = |a|^2 for a packet at ``time_ns`` (mean 1 over time)."""
         # the innovation, one CN(0, 1) draw: |w|^2 is exponential with mean 1, the phase uniform
-        draws = self._draws
-        r = math.sqrt(-math.log(draws.open_uniform()))
-        phase = 2.0 * math.pi * draws.uniform()
-        w_re, w_im = r * math.cos(phase), r * math.sin(phase)
+        # (1 - uniform() is the stream's open_uniform(), in line)
+        uniform = self._draws.uniform
+        r = _sqrt(-_log(1.0 - uniform()))
+        phase = _TWO_PI * uniform()
+        w_re, w_im = r * _cos(phase), r * _sin(phase)
         last = self._last_ns
         if last is not None and self._coherence_ns > 0.0:
-            rho = math.exp(-abs(time_ns - last) / self._coherence_ns)
-            spread = math.sqrt(1.0 - rho * rho)
+            rho = _exp(-abs(time_ns - last) / self._coherence_ns)
+            spread = _sqrt(1.0 - rho * rho)
             w_re = rho * self._re + spread * w_re
             w_im = rho * self._im + spread * w_im
         self._re, self._im, self._last_ns = w_re, w_im, time_ns
