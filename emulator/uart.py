@@ -171,7 +171,9 @@ class UART:
             first_end_ps, step_ps, data, done = chunk
             if now_ps < first_end_ps + done * step_ps:
                 return  # its next byte is still on the line
-            complete = min(len(data), (now_ps - first_end_ps) // step_ps + 1)
+            complete = (now_ps - first_end_ps) // step_ps + 1
+            if complete > len(data):
+                complete = len(data)
             new = data[done:complete]
             if limit is not None and len(rx) + len(new) > limit:  # the FIFO fills up: ORE
                 room = max(0, limit - len(rx))
