@@ -187,11 +187,24 @@ def _byte_aligned_frame(address: int, address_bytes: int, payload: bytes, crc_by
     return frame, 8 * len(frame)
 
 
-@lru_cache(maxsize=1024)
 def crc_fails(crc_bytes: int, bits: bytes, nbits: int) -> bool:
-    """True unless the first ``nbits`` bits end in a valid CRC of ``crc_bytes`` (cached)."""
+    """True unless the first ``nbits`` bits end in a valid CRC of ``crc_bytes``.
+
+    Frames ending off the byte grid (Enhanced ShockBurst, with its 9-bit PCF) are checked once
+    per frame and kept in a cache, as ACKs and retransmissions repeat; a byte-aligned frame
+    (ShockBurst) is one pass over whole bytes, cheaper than the look-up.
+    """
     crc = CRC_BY_BYTES[crc_bytes]
-    return crc is not None and crc.residue(bits, nbits) != 0
+    if crc is None:
+        return False
+    if nbits & 7:
+        return _residue_fails(crc_bytes, bits, nbits)
+    return crc.update_bytes(crc.init, bits[:nbits >> 3]) != 0
+
+
+@lru_cache(maxsize=1024)
+def _residue_fails(crc_bytes: int, bits: bytes, nbits: int) -> bool:
+    return CRC_BY_BYTES[crc_bytes].residue(bits, nbits) != 0
 
 
 def read_bits(bits: bytes, start: int, count: int) -> int:

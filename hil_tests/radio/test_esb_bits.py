@@ -96,3 +96,16 @@ def test_shockburst_frames_are_their_fields_joined_with_the_bitwise_crc(address,
         register = crc.update_bits(crc.init, int.from_bytes(body, "big"), nbits)
         fields.append((register, 8 * crc_bytes))
     assert encode(address, aw, None, payload, crc_bytes) == pack_fields(fields)
+
+
+@given(st.binary(min_size=1, max_size=40), st.integers(1, 320), st.sampled_from([0, 1, 2]))
+def test_crc_check_of_whole_bytes_and_of_a_bit_tail_is_the_residue(bits, nbits, crc_bytes):
+    # crc_fails takes byte-aligned frames through update_bytes and the rest through the cached
+    # residue: both must be "the register after the frame's bits is not 0" (section 4.3)
+    from emulator.radio.esb import CRC_BY_BYTES, crc_fails
+    nbits = min(nbits, 8 * len(bits))
+    crc = CRC_BY_BYTES[crc_bytes]
+    assert crc_fails(crc_bytes, bits, nbits) == (crc is not None
+                                                 and crc.residue(bits, nbits) != 0)
+    frame, total = esb_packet(bits[:5].ljust(5, b"\x00"), bits[5:37], control_field=nbits % 2)
+    assert not crc_fails(2, frame, total)
