@@ -375,7 +375,11 @@ class RadioChannel:
         packet = arrival.packet
         model = self._model
         forget_ns = self.clock.now_ns - self._longest_ns
-        node.arrivals = [a for a in node.arrivals if a.end_ns > forget_ns]
+        arrivals = node.arrivals
+        # arrivals that ended before any packet still on air began cannot collide any more;
+        # the usual list is this arrival alone, which is kept as it is
+        if len(arrivals) != 1 or arrivals[0].end_ns <= forget_ns:
+            node.arrivals = [a for a in arrivals if a.end_ns > forget_ns]
         link = (arrival.sender.index, node.index)
         errors = self._errors.get(link)
         if errors is None:
