@@ -134,7 +134,9 @@ class NRF24L01Port:
         command a packet needs -- run here in line, in the general path's order; the other
         commands, a chip on another clock, and a frame without data bytes take the three calls.
         The per-frame scratch (``_cmd``, ``_reg``, ``_pos``, ``_out``, ``_wbuf``, ``_x_bytes``)
-        is not kept: each frame sets it afresh before reading it.
+        is not kept: each frame sets it afresh before reading it. The bus starts a frame only
+        while CSN is high, where the port is idle (``_kind`` is ``_IDLE``, ``_x_start`` None, as
+        :meth:`spi_deselect` leaves them), and a frame here leaves it so.
         """
         chip = self.chip
         n = len(data)
@@ -160,8 +162,7 @@ class NRF24L01Port:
             self._x_start = start_ns
             self._x_bytes = n
             self._too_fast(end_ns)
-        self._x_start = None
-        self._kind = _IDLE
+            self._x_start = None
         if kind == _WRITE_REG:
             chip.write_register_bytes(cmd & r.REGISTER_MASK, 0, data[1:])
         elif kind == _WRITE_PAYLOAD:
