@@ -46,7 +46,7 @@ class GroundStation:
         forwarded = 0
         counters = self.counters
         while True:
-            received = self.radio.receive()
+            received = self.radio.poll()
             if received is None:
                 return forwarded
             pipe, payload = received

@@ -449,18 +449,20 @@ class NRF24L01Driver:
 
     def receive(self, timeout_us: float = 0.0) -> tuple[int, bytes] | None:
         """The next payload as (pipe, bytes), or None if none came within ``timeout_us``."""
-        got = self._receive_one()
+        got = self.poll()
         if got is not None or timeout_us <= 0:
             return got
         deadline = self.clock.monotonic_ns() + round(timeout_us * 1000)
         while self.clock.monotonic_ns() < deadline:
             self.delay.delay_us(self.poll_us)
-            got = self._receive_one()
+            got = self.poll()
             if got is not None:
                 return got
         return None
 
-    def _receive_one(self) -> tuple[int, bytes] | None:
+    def poll(self) -> tuple[int, bytes] | None:
+        """One look at the RX FIFO: the next payload as (pipe, bytes), or None; it never waits
+        (what an IRQ handler calls, and :meth:`receive` between its waits)."""
         irq = self.irq
         if irq is not None and irq.value and not self._rx_more:
             return None  # IRQ high, and the RX FIFO was empty at the last look
