@@ -157,6 +157,24 @@ def test_send_and_receive(clock, medium, tx_irq, rx_irq):
     assert tx.board.misuse.records == [] and rx.board.misuse.records == []
 
 
+@pytest.mark.parametrize("rx_irq", [True, False])
+def test_poll_reads_every_waiting_payload_and_never_waits(clock, medium, rx_irq):
+    tx, rx = _link(clock, medium, rx_irq=rx_irq)
+    for i in range(3):  # three payloads: the RX FIFO's depth
+        assert tx.radio.send(bytes([i]) * 12).ok
+    for i in range(3):
+        assert rx.radio.poll() == (0, bytes([i]) * 12)
+    bus = rx.board.spi(0)
+    bus.enable_log()
+    before = clock.now_ns
+    assert rx.radio.poll() is None
+    assert rx.radio.poll() is None
+    # one frame finds the FIFO empty; with IRQ wired (high, FIFO seen empty) the next look
+    # makes none (section 6.3's IRQ-driven read), without it every look asks STATUS
+    assert [mosi for _, _, _, mosi, _ in bus.log] == [b"\x27\x40"] * (1 if rx_irq else 2)
+    assert clock.now_ns - before == sum(end - start for _, start, end, _, _ in bus.log)
+
+
 def test_short_payloads_are_padded_to_the_static_size(clock, medium):
     tx, rx = _link(clock, medium)
     assert tx.radio.send(b"abc").ok
