@@ -29,8 +29,7 @@ if TYPE_CHECKING:
 _READ, _READ_PAYLOAD, _WRITE_REG, _WRITE_PAYLOAD, _WIDTH, _ACTIVATE, _IGNORE, _IDLE = range(8)
 _LAST_READ, _LAST_FRAME_KIND = _READ_PAYLOAD, _WRITE_PAYLOAD
 _READ_KINDS = (_READ, _READ_PAYLOAD, _WIDTH)
-_ZEROS = bytes(64)
-_ZEROS_LEN = len(_ZEROS)
+_ZEROS_LEN = 64
 _ZERO_RUNS = tuple(bytes(n) for n in range(_ZEROS_LEN + 1))  # MISO of n written data bytes
 _BYTES = tuple(bytes((value,)) for value in range(256))
 
