@@ -72,6 +72,11 @@ class RadioConfigError(ValueError):
         super().__init__(f"{argument}={value!r} is not allowed: {allowed}")
 
 
+# a result of every packet built from its fields' tuple in C (the named tuple's own constructor
+# is a Python function); all six fields are given
+_new_tuple = tuple.__new__
+
+
 class TxResult(NamedTuple):
     """What became of one packet (immutable; a named tuple, one is made per packet).
 
@@ -394,8 +399,8 @@ class NRF24L01Driver:
         lost = bool(status & _MAX_RT)
         if lost:
             self.command(_FLUSH_TX)
-        return TxResult(bool(status & _TX_DS), retransmits, lost, False, ack_payload,
-                        clock.monotonic_ns() - start)
+        return _new_tuple(TxResult, (bool(status & _TX_DS), retransmits, lost, False,
+                                     ack_payload, clock.monotonic_ns() - start))
 
     def _give_up(self, start: int) -> TxResult:
         observe = self.read_register(_OBSERVE_TX)[0]
@@ -444,18 +449,20 @@ class NRF24L01Driver:
 
     def receive(self, timeout_us: float = 0.0) -> tuple[int, bytes] | None:
         """The next payload as (pipe, bytes), or None if none came within ``timeout_us``."""
-        got = self._receive_one()
+        got = self.poll()
         if got is not None or timeout_us <= 0:
             return got
         deadline = self.clock.monotonic_ns() + round(timeout_us * 1000)
         while self.clock.monotonic_ns() < deadline:
             self.delay.delay_us(self.poll_us)
-            got = self._receive_one()
+            got = self.poll()
             if got is not None:
                 return got
         return None
 
-    def _receive_one(self) -> tuple[int, bytes] | None:
+    def poll(self) -> tuple[int, bytes] | None:
+        """One look at the RX FIFO: the next payload as (pipe, bytes), or None; it never waits
+        (what an IRQ handler calls, and :meth:`receive` between its waits)."""
         irq = self.irq
         if irq is not None and irq.value and not self._rx_more:
             return None  # IRQ high, and the RX FIFO was empty at the last look

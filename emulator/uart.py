@@ -104,18 +104,21 @@ class UART:
     # -- transmit -------------------------------------------------------------------------------
     def write(self, data: bytes) -> int:
         """Queue ``data`` for transmission; returns the number of bytes queued."""
-        data = bytes(data)
-        if not data:
+        if type(data) is not bytes:
+            data = bytes(data)
+        count = len(data)
+        if not count:
             return 0
         now_ps = self.clock.now_ns * 1000
-        start = max(now_ps, self._line_free_ps)
+        free_ps = self._line_free_ps
+        start = now_ps if now_ps > free_ps else free_ps
         step = self.format.byte_ps
-        self._line_free_ps = start + step * len(data)
-        self.bytes_sent += len(data)
+        self._line_free_ps = start + step * count
+        self.bytes_sent += count
         peer = self.peer
         if peer is not None:
             peer._arrive(self, start, step, data)
-        return len(data)
+        return count
 
     @property
     def tx_done_ns(self) -> int:
@@ -168,7 +171,9 @@ class UART:
             first_end_ps, step_ps, data, done = chunk
             if now_ps < first_end_ps + done * step_ps:
                 return  # its next byte is still on the line
-            complete = min(len(data), (now_ps - first_end_ps) // step_ps + 1)
+            complete = (now_ps - first_end_ps) // step_ps + 1
+            if complete > len(data):
+                complete = len(data)
             new = data[done:complete]
             if limit is not None and len(rx) + len(new) > limit:  # the FIFO fills up: ORE
                 room = max(0, limit - len(rx))
