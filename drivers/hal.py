@@ -18,6 +18,8 @@ T = TypeVar("T")
 # the one-byte buffer of each byte value, made once (a register pointer is sent as one of these;
 # a value outside 0..255 raises KeyError)
 ONE_BYTE: dict[int, bytes] = {value: bytes((value,)) for value in range(256)}
+# the six pointer bytes from each first register on (a value above 250 raises KeyError)
+SIX_POINTERS: dict[int, bytes] = {first: bytes(range(first, first + 6)) for first in range(251)}
 
 
 @runtime_checkable
@@ -38,10 +40,25 @@ class BusRecovery(Protocol):
     def recover(self) -> bool: ...
 
 
+@runtime_checkable
+class I2CSingleRegisterReads(Protocol):
+    """An IIC master that also takes a run of single-register reads in one call."""
+
+    def read_registers_singly(self, address: int, pointers: bytes) -> bytes:
+        """For each pointer byte in turn one transaction: START, address+W, the pointer,
+        repeated START, address+R, one byte, STOP. Returns the bytes read, in order; a NACK
+        raises as ``write_read`` does."""
+
+
 def read_six_registers_singly(i2c: I2CMaster, address: int, first: int) -> bytes:
     """Six registers from ``first`` on, each in its own transaction (pointer, repeated START,
-    one byte), in address order: the per-register sample of the GY-80 demo firmware. Written
-    out, not looped: it runs for every sample of the paper's acquisition."""
+    one byte), in address order: the per-register sample of the GY-80 demo firmware. A master
+    that takes the run in one call (:class:`I2CSingleRegisterReads`) gets it so; for any
+    other the six ``write_read`` calls are written out, not looped: it runs for every sample
+    of the paper's acquisition."""
+    read_singly = getattr(i2c, "read_registers_singly", None)
+    if read_singly is not None:
+        return read_singly(address, SIX_POINTERS[first])
     write_read = i2c.write_read
     return b"".join((write_read(address, ONE_BYTE[first], 1),
                      write_read(address, ONE_BYTE[first + 1], 1),

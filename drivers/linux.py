@@ -20,7 +20,8 @@ def _require(module: str, package: str) -> ModuleType:
 
 
 class LinuxI2C:
-    """``I2CMaster`` over ``/dev/i2c-N`` with smbus2 (``i2c_rdwr`` for write-then-read)."""
+    """``I2CMaster`` (and ``I2CSingleRegisterReads``) over ``/dev/i2c-N`` with smbus2 (``i2c_rdwr``
+    for write-then-read)."""
 
     def __init__(self, bus: int, smbus: Any = None) -> None:
         smbus2 = _require("smbus2", "smbus2")
@@ -39,6 +40,10 @@ class LinuxI2C:
         read = self._msg.read(address, length)
         self._bus.i2c_rdwr(self._msg.write(address, bytes(data)), read)
         return bytes(read)
+
+    def read_registers_singly(self, address: int, pointers: bytes) -> bytes:
+        """``I2CSingleRegisterReads``: one ``write_read`` of one byte per pointer, in order."""
+        return b"".join([self.write_read(address, bytes((pointer,)), 1) for pointer in pointers])
 
     def close(self) -> None:
         self._bus.close()

@@ -93,6 +93,18 @@ class RegisterReadTarget(I2CTarget, Protocol):
         ``clock.now_ns`` to ``read_ns``, Sr's address ACK, before it reads. Returns the bytes
         read, or None when the address is NACKed (and then does nothing else)."""
 
+    def i2c_read_registers_singly(self, pointers: bytes, clock: VirtualClock, start_ns: int,
+                                  instants: tuple[tuple[int, int], ...], horizon_ns: int
+                                  ) -> tuple[bytes, bool]:
+        """A run of :meth:`i2c_read_register` calls, one one-byte read per pointer, in
+        transactions in which no clock event falls due before ``horizon_ns``: transaction
+        ``i`` has its address ACK at ``start_ns + instants[i][0]`` and its read at
+        ``start_ns + instants[i][1]``, where the device sets ``clock.now_ns`` before each.
+        Returns the bytes read and whether the run ended at a NACKed address (that of the
+        transaction after the last byte, with the clock at its ACK instant). It ends early,
+        without a NACK and with the clock at the last read's instant, when a read schedules a
+        clock event before ``horizon_ns``."""
+
 
 @dataclass(frozen=True)
 class I2CTiming:
@@ -209,6 +221,10 @@ class I2CBus:
         self.name = name
         # (read length, ps carried in) -> the one-call read's instants; see write_read
         self._register_read_instants: dict[int, tuple[int, int, int, int]] = {}
+        # (run length, ps carried in) -> the instants of a run of one-byte reads; see
+        # read_registers_singly. Both caches depend on the timing alone: setting it clears them
+        self._single_reads_spans: dict[int, tuple[tuple[tuple[int, int], ...],
+                                                  tuple[tuple[int, int], ...]]] = {}
         self.timing = timing or I2CTiming.hardware(100_000)
         self.devices: dict[int, I2CTarget] = {}
         self.log: list[I2CTransaction] | None = None
@@ -241,6 +257,7 @@ class I2CBus:
     def timing(self, timing: I2CTiming) -> None:
         self._timing = timing
         self._register_read_instants = {}
+        self._single_reads_spans = {}
 
     def set_timing(self, timing: I2CTiming) -> None:
         self.timing = timing
@@ -480,6 +497,82 @@ class I2CBus:
         else:
             clock.advance_to(end_ns)
         return result
+
+    def read_registers_singly(self, address: int, pointers: bytes) -> bytes:
+        """``write_read(address, bytes((pointer,)), 1)`` for each of ``pointers`` in turn, the
+        bytes read joined: one single-register transaction per pointer.
+
+        The run has a fast path under :meth:`write_read`'s conditions, tested once for the
+        whole run: a device speaking :class:`RegisterReadTarget`, nothing logged, no fault
+        installed and no clock event due before the last transaction ends. Then the device
+        takes the whole run in one call, each transaction at the instants :meth:`write_read`
+        gives it (they come precomputed per run length and remainder carried in), and the
+        clock steps straight from one transaction to the next, as :meth:`write_read` would
+        with nothing due. Should a read schedule an event before the run's end, the device
+        stops after it and the rest goes through :meth:`write_read` one by one; a NACKed
+        address ends the run there as :meth:`write_read` ends it."""
+        device = self.devices.get(address)
+        try:
+            read_singly = device.i2c_read_registers_singly  # type: ignore[union-attr]
+        except AttributeError:  # no device there, or one without the register-read protocol
+            read_singly = None
+        count = len(pointers)
+        if read_singly is None or self.log is not None or self.faults is not None or not count:
+            return self._read_each_register(address, pointers)
+        carry = self._carry_ps
+        key = count * 1000 + carry  # (the carry is below 1000 ps)
+        span = self._single_reads_spans.get(key)
+        if span is None:
+            span = self._single_reads_spans[key] = self._single_reads_span_of(count, carry)
+        instants, ends = span
+        clock = self.clock
+        start_ns = clock.now_ns
+        last_end_ns = start_ns + ends[-1][0]
+        if last_end_ns >= clock.horizon_ns:  # an event falls due inside (or time follows the wall)
+            return self._read_each_register(address, pointers)
+        self._addressed = address
+        data, nacked = read_singly(pointers, clock, start_ns, instants, last_end_ns)
+        done = len(data)
+        if nacked:  # the address of transaction ``done`` NACKed: STOP follows it
+            self.transactions += done + 1
+            begin_ns, carry = (start_ns, carry) if done == 0 else ends[done - 1]
+            if done:
+                begin_ns += start_ns
+            t = self.timing
+            ps = carry + t.start_ps + t.write_byte_ps + t.stop_ps
+            self._carry_ps = ps % 1000
+            clock.advance_to(begin_ns + ps // 1000)
+            raise NackError(address, "address")
+        self.transactions += done
+        end_ns, self._carry_ps = ends[done - 1]
+        end_ns += start_ns
+        if end_ns < clock.horizon_ns:  # (the last read may have scheduled an event)
+            clock.now_ns = end_ns
+        else:
+            clock.advance_to(end_ns)
+        if done < count:
+            return data + self._read_each_register(address, pointers[done:])
+        return data
+
+    def _read_each_register(self, address: int, pointers: bytes) -> bytes:
+        """The run of :meth:`read_registers_singly`, one :meth:`write_read` per pointer."""
+        write_read = self.write_read
+        return b"".join([write_read(address, bytes((pointer,)), 1) for pointer in pointers])
+
+    def _single_reads_span_of(self, count: int, carry: int
+                              ) -> tuple[tuple[tuple[int, int], ...], tuple[tuple[int, int], ...]]:
+        """``count`` one-byte register reads in a row from ``carry`` ps carried in: for each,
+        the ns from the run's START to its address ACK and to its read, and to its end with
+        the ps carried out (each read starts where the one before ended, with its carry)."""
+        instants = []
+        ends = []
+        begin_ns = 0
+        for _ in range(count):
+            address_ns, read_ns, end_ns, carry = self._register_read_instants_of(1, carry)
+            instants.append((begin_ns + address_ns, begin_ns + read_ns))
+            begin_ns += end_ns
+            ends.append((begin_ns, carry))
+        return tuple(instants), tuple(ends)
 
     def _register_read_instants_of(self, length: int, carry: int) -> tuple[int, int, int, int]:
         """A pointer write then a ``length``-byte read starting with ``carry`` ps carried in:

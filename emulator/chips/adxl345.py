@@ -632,6 +632,16 @@ class ADXL345(SensorChip):
             self._refresh_status()
         return bytes(out), addr
 
+    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
+        """A data register read in an access of its own ends a data read (section 5.3): what
+        :meth:`read_block`'s one-register path and then :meth:`end_access` do, in one step."""
+        if DATAX0 <= addr <= DATAZ1:
+            self.sync()
+            value = self._data[addr - DATAX0]
+            self._data_read_done()
+            return ONE_BYTE[value], addr + 1 if increment else addr
+        return super().read_single(addr, increment)
+
     def _data_read_done(self) -> None:
         """End of a data read: pop one FIFO entry, or clear bypass DATA_READY (section 5.3)."""
         self._data_touched = False

@@ -193,6 +193,14 @@ class RegisterChip:
             addr = nxt(addr, increment)
         return bytes(out), addr
 
+    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
+        """A one-register read that is an access of its own (an IIC transaction reading one
+        byte): :meth:`read_block` of the one byte, then :meth:`end_access`. Chips whose data
+        registers have a cheaper equivalent override it for them."""
+        data = self.read_block(addr, 1, increment)
+        self.end_access()
+        return data
+
     def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
         """Write ``data`` from ``addr`` on; return the bytes ACKed and the pointer afterwards."""
         self.sync()
@@ -331,9 +339,43 @@ class I2CRegisterPort:
         register, increment = self._subaddresses[pointer]
         self.increment = increment
         clock.now_ns = read_ns
+        if length == 1:
+            data, self.pointer = chip.read_single(register, increment)
+            return data
         data, self.pointer = chip.read_block(register, length, increment)
         chip.end_access()
         return data
+
+    def i2c_read_registers_singly(self, pointers: bytes, clock: VirtualClock, start_ns: int,
+                                  instants: tuple[tuple[int, int], ...], horizon_ns: int
+                                  ) -> tuple[bytes, bool]:
+        """:meth:`i2c_read_register` of one byte for each pointer, at the given instants
+        (:class:`~emulator.i2c.RegisterReadTarget`): stops at a NACKed address, or after a
+        read that scheduled a clock event before ``horizon_ns``. The port's state is set once,
+        at the end: nothing reads it between the transactions of the run."""
+        chip = self.chip
+        acknowledges = chip.i2c_acknowledges
+        read_single = chip.read_single
+        subaddresses = self._subaddresses
+        data = []
+        nacked = False
+        register_after = increment = None
+        for pointer, (address_ns, read_ns) in zip(pointers, instants, strict=True):
+            clock.now_ns = start_ns + address_ns
+            if not acknowledges():
+                nacked = True
+                break
+            register, increment = subaddresses[pointer]
+            clock.now_ns = start_ns + read_ns
+            byte, register_after = read_single(register, increment)
+            data.append(byte)
+            if clock.horizon_ns <= horizon_ns:
+                break
+        if data:
+            self._expect_pointer = False
+            self.increment = increment
+            self.pointer = register_after
+        return b"".join(data), nacked
 
 
 class SPIRegisterPort:

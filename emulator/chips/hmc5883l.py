@@ -240,6 +240,14 @@ class HMC5883L(SensorChip):
             self.report(f"read of invalid address(es) {_hex_list(invalid)} returns 0x00 (§2)")
         return bytes(out), addr
 
+    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
+        """A data register read alone: :meth:`read_block`'s one-register path (the part has
+        no end-of-access rule; its block flags matter only between the bytes of one read)."""
+        if ds.DATA_FIRST <= addr <= ds.DATA_LAST:
+            self.sync()
+            return ONE_BYTE[self._read_data_byte(addr - ds.DATA_FIRST)], addr + 1
+        return super().read_single(addr, increment)
+
     def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
         self.sync()
         for value in data:

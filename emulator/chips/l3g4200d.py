@@ -613,6 +613,15 @@ class L3G4200D(SensorChip):
             self._pins_changed()
         return b"".join(chunks), OUT_X_L if rolling else FIFO_CTRL_REG
 
+    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
+        """An OUT register read alone: :meth:`read_block`'s one-register path (the part has no
+        end-of-access rule)."""
+        if OUT_X_L <= addr <= OUT_Z_H:
+            self.sync()
+            value = self._read_out_byte(addr)
+            return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
+        return super().read_single(addr, increment)
+
     # -- time -------------------------------------------------------------------------------------
     def _next_due_ns(self) -> int:
         """The end of boot or the next sample, whichever comes first (NEVER: neither)."""
