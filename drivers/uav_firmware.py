@@ -281,8 +281,11 @@ class UAVFirmware:
         bus and retry (limited)."""
         recovered = False
         for attempt in range(READ_RETRIES + 1):
+            samples = []
             try:
-                return [read_raw(per_register) for _ in range(count)], recovered
+                for _ in range(count):  # (a plain loop: cheaper than a comprehension's frame)
+                    samples.append(read_raw(per_register))
+                return samples, recovered
             except OSError:
                 self.faults.read_errors[name] += 1
                 if attempt < READ_RETRIES and self.bus_recovery is not None:
