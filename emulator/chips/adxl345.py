@@ -634,9 +634,15 @@ class ADXL345(SensorChip):
 
     def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
         """A data register read in an access of its own ends a data read (section 5.3): what
-        :meth:`read_block`'s one-register path and then :meth:`end_access` do, in one step."""
+        :meth:`read_block`'s one-register path and then :meth:`end_access` do, in one step,
+        with :meth:`sync`'s test for a span before ``_quiet_until_ns`` made in line (the
+        per-register sample's reads mostly come between two samples)."""
         if DATAX0 <= addr <= DATAZ1:
-            self.sync()
+            now = self.clock.now_ns
+            if now < self._quiet_until_ns and self.time_filter is None:
+                self._synced_ns = now  # what sync does for a span that changes nothing
+            else:
+                self.sync()
             value = self._data[addr - DATAX0]
             self._data_read_done()
             return ONE_BYTE[value], addr + 1 if increment else addr

@@ -615,9 +615,14 @@ class L3G4200D(SensorChip):
 
     def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
         """An OUT register read alone: :meth:`read_block`'s one-register path (the part has no
-        end-of-access rule)."""
+        end-of-access rule), with :meth:`sync`'s test for a span before ``_quiet_until_ns``
+        made in line (the per-register sample's reads mostly come between two samples)."""
         if OUT_X_L <= addr <= OUT_Z_H:
-            self.sync()
+            now = self.clock.now_ns
+            if now < self._quiet_until_ns and self.time_filter is None:
+                self._synced_ns = now  # what sync does for a span that changes nothing
+            else:
+                self.sync()
             value = self._read_out_byte(addr)
             return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
         return super().read_single(addr, increment)
