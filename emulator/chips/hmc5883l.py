@@ -242,9 +242,18 @@ class HMC5883L(SensorChip):
 
     def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
         """A data register read alone: :meth:`read_block`'s one-register path (the part has
-        no end-of-access rule; its block flags matter only between the bytes of one read)."""
+        no end-of-access rule; its block flags matter only between the bytes of one read),
+        with :meth:`sync` for a span before ``_quiet_until_ns`` made in line (the
+        per-register sample's reads mostly come between two results)."""
         if ds.DATA_FIRST <= addr <= ds.DATA_LAST:
-            self.sync()
+            now = self.clock.now_ns
+            if now < self._quiet_until_ns and self.time_filter is None:
+                self._synced_ns = now  # what sync does for a span that changes nothing
+                pin = self._drdy
+                if pin is not None and pin.has_listeners:
+                    self._arm_pin()
+            else:
+                self.sync()
             return ONE_BYTE[self._read_data_byte(addr - ds.DATA_FIRST)], addr + 1
         return super().read_single(addr, increment)
 
