@@ -38,7 +38,12 @@ operations = st.lists(st.one_of(
     st.tuples(st.just("wait"), st.one_of(st.integers(0, 400_000), st.integers(0, 20_000_000))),
     # a clock event after the given delay: it does nothing, or a chip stops / starts answering
     st.tuples(st.just("event"), st.integers(0, 2_000_000),
-              st.sampled_from([None, *sorted(CHIPS)]))), min_size=1, max_size=30)
+              st.sampled_from([None, *sorted(CHIPS)])),
+    # a time filter on a chip (as a sensor fault installs: it gets every synced span), or
+    # someone listening to the DRDY and INT pins' edges (the chips keep events armed for them)
+    st.tuples(st.just("filter"), st.sampled_from(sorted(CHIPS))),
+    st.tuples(st.just("listen"), st.sampled_from(["HMC_DRDY", "L3G_DRDY", "ADXL_INT1"]))),
+    min_size=1, max_size=30)
 
 
 def _run(ops, general: bool, settled: bool):
@@ -48,6 +53,13 @@ def _run(ops, general: bool, settled: bool):
     if general:
         bus.enable_log()
     seen: list = []
+
+    def passing(chip):
+        """A time filter that notes each span and lets all of it through."""
+        def let_through(then: int, now: int) -> None:
+            seen.append(("span", chip.name, then, now))
+            chip._advance(then, now)
+        return let_through
 
     def toggle(address: int | None) -> None:
         seen.append(("event", rig.clock.now_ns))
@@ -66,6 +78,12 @@ def _run(ops, general: bool, settled: bool):
                 bus.write(address, bytes((register, value)))
             elif op[0] == "wait":
                 rig.clock.advance(op[1])
+            elif op[0] == "filter":
+                chip = rig.chips[CHIPS[op[1]]]
+                chip.time_filter = passing(chip)
+            elif op[0] == "listen":
+                rig.uav.pin(op[1]).on_edge(
+                    lambda _pin, level: seen.append(("edge", rig.clock.now_ns, level)))
             else:
                 rig.clock.schedule_after(op[1], toggle, op[2])
         except NackError as error:
@@ -85,6 +103,12 @@ def _run(ops, general: bool, settled: bool):
 # the HMC5883L answers from 200 us after power-on: the run's first transactions NACK
 @example([("wait", 120_000), ("run", 0x1E, 0, 6), ("run", 0x1E, 0, 6)], False)
 # a chip stops answering between two runs, and one starts answering again inside a wait
+@example([("filter", 0x53), ("filter", 0x69), ("filter", 0x1E), ("listen", "HMC_DRDY"),
+          ("write", 0), ("write", 1), ("write", 4), ("write", 9), ("wait", 20_000_000),
+          ("run", 0x53, 0, 6), ("run", 0x69, 0, 6), ("run", 0x1E, 0, 6)], True)
+# someone starts listening to DRDY after the HMC5883L's last access: its next read arms the edge
+@example([("write", 10), ("wait", 20_000_000), ("run", 0x1E, 0, 6), ("listen", "HMC_DRDY"),
+          ("run", 0x1E, 0, 6), ("wait", 200_000_000)], True)
 @example([("event", 30_000, 0x69), ("run", 0x69, 0, 6), ("run", 0x69, 1, 6)], True)
 # measuring chips: every data register read in runs, ADXL345's DATA_READY, L3G4200D's BDU
 @example([("write", 0), ("write", 1), ("write", 4), ("write", 6), ("write", 9),
