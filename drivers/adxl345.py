@@ -24,7 +24,7 @@ from itertools import pairwise
 
 from fusion.calibration_inertial import PerAxisCalibration, fit_accel_six_position
 
-from .hal import ONE_BYTE, Delay, I2CMaster, SPIDevice, is_nack, read_six_registers_singly
+from .hal import ONE_BYTE, Delay, I2CMaster, SPIDevice, is_nack, read_samples_singly
 
 # -- the chip's registers (datasheet section 2.1) ----------------------------------------------
 REG_DEVID = 0x00
@@ -120,10 +120,10 @@ class _I2CRegisters:
     def read(self, reg: int, length: int) -> bytes:
         return self.i2c.write_read(self.address, ONE_BYTE[reg], length)
 
-    def read_six_singly(self, reg: int) -> bytes:
-        """Six registers from ``reg`` on in six one-register reads, in address order (the
-        master's ``write_read`` called directly: the per-register read of every sample)."""
-        return read_six_registers_singly(self.i2c, self.address, reg)
+    def read_samples_singly(self, reg: int, samples: int) -> bytes:
+        """``samples`` times the six registers from ``reg`` on, each in a one-register read,
+        in address order (one run of the master's: the per-register read of every sample)."""
+        return read_samples_singly(self.i2c, self.address, reg, samples)
 
     def write(self, reg: int, data: bytes) -> None:
         self.i2c.write(self.address, bytes((reg,)) + data)
@@ -143,9 +143,10 @@ class _SPIRegisters:
         cmd = SPI_READ | (SPI_MULTI_BYTE if length > 1 else 0) | reg
         return bytes(self.spi.transfer(bytes((cmd,)) + bytes(length))[1:])
 
-    def read_six_singly(self, reg: int) -> bytes:
-        """Six registers from ``reg`` on in six one-register frames, in address order."""
-        return b"".join([self.read(r, 1) for r in range(reg, reg + 6)])
+    def read_samples_singly(self, reg: int, samples: int) -> bytes:
+        """``samples`` times the six registers from ``reg`` on, each in a one-register frame,
+        in address order."""
+        return b"".join([self.read(r, 1) for _ in range(samples) for r in range(reg, reg + 6)])
 
     def write(self, reg: int, data: bytes) -> None:
         cmd = (SPI_MULTI_BYTE if len(data) > 1 else 0) | reg
@@ -368,8 +369,16 @@ class ADXL345Driver:
         GY-80 demo firmware does (not coherent: section 5.3 asks for a multi-byte read).
         """
         if per_register:  # six transactions in address order
-            return self._decode(self._regs.read_six_singly(REG_DATAX0))
+            return self._decode(self._regs.read_samples_singly(REG_DATAX0, 1))
         return self._decode(self._regs.read(REG_DATAX0, 6))
+
+    def read_raw_samples(self, count: int, per_register: bool = False) -> list[Raw]:
+        """``count`` samples read one after another, as ``count`` calls of :meth:`read_raw`;
+        ``per_register``, their 6 * ``count`` transactions go to the master as one run."""
+        if not per_register:
+            return [self._decode(self._regs.read(REG_DATAX0, 6)) for _ in range(count)]
+        data = self._regs.read_samples_singly(REG_DATAX0, count)
+        return [self._decode(data[i:i + 6]) for i in range(0, 6 * count, 6)]
 
     def read_g(self) -> Vector:
         f = 1.0 / self.output.lsb_per_g

@@ -50,22 +50,18 @@ class I2CSingleRegisterReads(Protocol):
         raises as ``write_read`` does."""
 
 
-def read_six_registers_singly(i2c: I2CMaster, address: int, first: int) -> bytes:
-    """Six registers from ``first`` on, each in its own transaction (pointer, repeated START,
-    one byte), in address order: the per-register sample of the GY-80 demo firmware. A master
-    that takes the run in one call (:class:`I2CSingleRegisterReads`) gets it so; for any
-    other the six ``write_read`` calls are written out, not looped: it runs for every sample
-    of the paper's acquisition."""
+def read_samples_singly(i2c: I2CMaster, address: int, first: int, samples: int) -> bytes:
+    """``samples`` samples of the six registers from ``first`` on, one after another, each
+    register in its own transaction (pointer, repeated START, one byte), in address order:
+    the per-register sample of the GY-80 demo firmware. A master that takes such a run in one
+    call (:class:`I2CSingleRegisterReads`) gets it so; any other, one ``write_read`` per
+    register."""
+    pointers = SIX_POINTERS[first] * samples
     read_singly = getattr(i2c, "read_registers_singly", None)
     if read_singly is not None:
-        return read_singly(address, SIX_POINTERS[first])
+        return read_singly(address, pointers)
     write_read = i2c.write_read
-    return b"".join((write_read(address, ONE_BYTE[first], 1),
-                     write_read(address, ONE_BYTE[first + 1], 1),
-                     write_read(address, ONE_BYTE[first + 2], 1),
-                     write_read(address, ONE_BYTE[first + 3], 1),
-                     write_read(address, ONE_BYTE[first + 4], 1),
-                     write_read(address, ONE_BYTE[first + 5], 1)))
+    return b"".join([write_read(address, ONE_BYTE[pointer], 1) for pointer in pointers])
 
 
 @runtime_checkable

@@ -18,7 +18,7 @@ import struct
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster, read_six_registers_singly
+from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster, read_samples_singly
 
 ADDRESS = 0x1E
 IDENTIFICATION = b"H43"
@@ -292,11 +292,24 @@ class HMC5883LDriver:
         reads them in six single-byte transactions, as the GY-80 demo firmware does.
         """
         if per_register:  # six transactions in address order
-            d = read_six_registers_singly(self.i2c, self.address, REG_DATA)
+            d = read_samples_singly(self.i2c, self.address, REG_DATA, 1)
         else:
             d = self.read_registers(REG_DATA, 6)
         x, z, y = _UNPACK_XZY(d)
         return x, y, z
+
+    def read_raw_samples(self, count: int, per_register: bool = False) -> list[tuple[int, int,
+                                                                                   int]]:
+        """``count`` samples read one after another, as ``count`` calls of :meth:`read_raw`;
+        ``per_register``, their 6 * ``count`` transactions go to the master as one run."""
+        if not per_register:
+            return [self.read_raw() for _ in range(count)]
+        d = read_samples_singly(self.i2c, self.address, REG_DATA, count)
+        samples = []
+        for i in range(0, 6 * count, 6):
+            x, z, y = _UNPACK_XZY(d[i:i + 6])
+            samples.append((x, y, z))
+        return samples
 
     def read_sample(self) -> MagSample:
         """The data registers now; in continuous mode the latest result."""

@@ -25,7 +25,7 @@ from .hal import (
     I2CMaster,
     SPIDevice,
     is_nack,
-    read_six_registers_singly,
+    read_samples_singly,
 )
 
 WHO_AM_I = 0x0F
@@ -119,11 +119,11 @@ class _I2CRegisters:
         sub = reg | I2C_AUTO_INCREMENT if length > 1 else reg
         return self.i2c.write_read(self.address, ONE_BYTE[sub], length)
 
-    def read_six_singly(self, reg: int) -> bytes:
-        """Six registers from ``reg`` on in six one-register reads (no auto-increment bit), in
-        address order (the master's ``write_read`` called directly: the per-register read of
-        every sample)."""
-        return read_six_registers_singly(self.i2c, self.address, reg)
+    def read_samples_singly(self, reg: int, samples: int) -> bytes:
+        """``samples`` times the six registers from ``reg`` on, each in a one-register read
+        (no auto-increment bit), in address order (one run of the master's: the per-register
+        read of every sample)."""
+        return read_samples_singly(self.i2c, self.address, reg, samples)
 
     def write(self, reg: int, data: bytes) -> None:
         sub = reg | I2C_AUTO_INCREMENT if len(data) > 1 else reg
@@ -143,9 +143,10 @@ class _SPIRegisters:
         cmd = SPI_READ | (SPI_MULTI if length > 1 else 0) | reg
         return bytes(self.spi.transfer(bytes((cmd,)) + bytes(length))[1:])
 
-    def read_six_singly(self, reg: int) -> bytes:
-        """Six registers from ``reg`` on in six one-register frames, in address order."""
-        return b"".join([self.read(r, 1) for r in range(reg, reg + 6)])
+    def read_samples_singly(self, reg: int, samples: int) -> bytes:
+        """``samples`` times the six registers from ``reg`` on, each in a one-register frame,
+        in address order."""
+        return b"".join([self.read(r, 1) for _ in range(samples) for r in range(reg, reg + 6)])
 
     def write(self, reg: int, data: bytes) -> None:
         cmd = (SPI_MULTI if len(data) > 1 else 0) | reg
@@ -328,8 +329,16 @@ class L3G4200DDriver:
         auto-increment bit), as the GY-80 demo firmware does; BDU keeps them coherent.
         """
         if per_register:  # six transactions in address order
-            return self._decode(self._regs.read_six_singly(OUT_X_L))
+            return self._decode(self._regs.read_samples_singly(OUT_X_L, 1))
         return self._decode(self._regs.read(OUT_X_L, 6))
+
+    def read_raw_samples(self, count: int, per_register: bool = False) -> list[RawTriple]:
+        """``count`` samples read one after another, as ``count`` calls of :meth:`read_raw`;
+        ``per_register``, their 6 * ``count`` transactions go to the master as one run."""
+        if not per_register:
+            return [self._decode(self._regs.read(OUT_X_L, 6)) for _ in range(count)]
+        data = self._regs.read_samples_singly(OUT_X_L, count)
+        return [self._decode(data[i:i + 6]) for i in range(0, 6 * count, 6)]
 
     def read_dps(self, corrected: bool = True) -> Triple:
         """One sample in deg/s; with ``corrected`` and a calibration, bias removed (eq. 4)."""

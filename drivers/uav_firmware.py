@@ -259,8 +259,8 @@ class UAVFirmware:
                 if remaining > 0:
                     self.delay.delay_us(remaining)
             t0 = clock.monotonic_ns()
-            samples, recovered = self._read_with_retry(name, sensor.read_raw, per_register,
-                                                       plan.mean_samples[index])
+            samples, recovered = self._read_with_retry(name, sensor.read_raw_samples,
+                                                       per_register, plan.mean_samples[index])
             if recovered:
                 status |= Status.BUS_RECOVERED
             times.append((t0 + clock.monotonic_ns()) // 2)
@@ -275,17 +275,15 @@ class UAVFirmware:
             means.append(run("mean_filter", mean_filter, samples))
         return (means[0], means[1], means[2]), (times[0], times[1], times[2]), status
 
-    def _read_with_retry(self, name: str, read_raw: Callable[[bool], tuple[int, int, int]],
+    def _read_with_retry(self, name: str,
+                         read_samples: Callable[[int, bool], list[tuple[int, int, int]]],
                          per_register: bool, count: int) -> tuple[list | None, bool]:
-        """Read ``count`` samples with ``read_raw(per_register)``; on a bus error recover the
-        bus and retry (limited)."""
+        """Read ``count`` samples with ``read_samples(count, per_register)``; on a bus error
+        recover the bus and retry (limited)."""
         recovered = False
         for attempt in range(READ_RETRIES + 1):
-            samples = []
             try:
-                for _ in range(count):  # (a plain loop: cheaper than a comprehension's frame)
-                    samples.append(read_raw(per_register))
-                return samples, recovered
+                return read_samples(count, per_register), recovered
             except OSError:
                 self.faults.read_errors[name] += 1
                 if attempt < READ_RETRIES and self.bus_recovery is not None:

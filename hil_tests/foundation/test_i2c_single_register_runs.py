@@ -12,10 +12,11 @@ HMC5883L's power-up NACKs.
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from drivers.hal import SIX_POINTERS, I2CSingleRegisterReads, read_six_registers_singly
+from drivers.hal import SIX_POINTERS, I2CSingleRegisterReads, read_samples_singly
 from drivers.linux import LinuxI2C
 from emulator.chips.base import I2CRegisterPort, RegisterChip
 from emulator.clock import VirtualClock
@@ -24,6 +25,7 @@ from emulator.i2c import I2CBus, I2CTiming
 from emulator.motion import turntable
 from emulator.regmap import Access, Register, RegisterMap
 from emulator.rigs import paper_rig
+from hil.chain import build_chain
 
 from .test_i2c_register_read import CHIPS, TIMINGS, WRITES
 
@@ -264,8 +266,9 @@ class _WriteReadOnly:
         return self.bus.write_read(address, data, length)
 
 
-@given(st.integers(0, 2), st.integers(0, 30_000_000))
-def test_the_hal_gives_the_six_reads_in_one_call_what_six_write_reads_give(first, wait_ns):
+@given(st.integers(0, 2), st.integers(1, 3), st.integers(0, 30_000_000))
+def test_the_hal_gives_the_samples_reads_in_one_call_what_write_reads_give(first, samples,
+                                                                            wait_ns):
     runs = []
     for one_call in (True, False):
         rig = paper_rig(4)
@@ -275,7 +278,7 @@ def test_the_hal_gives_the_six_reads_in_one_call_what_six_write_reads_give(first
         bus.write(0x53, bytes((0x2D, 0x08)))
         rig.clock.advance(wait_ns)
         master = bus if one_call else _WriteReadOnly(bus)
-        seen = [read_six_registers_singly(master, address, FIRSTS[address][first])
+        seen = [read_samples_singly(master, address, FIRSTS[address][first], samples)
                 for address in sorted(CHIPS)]
         runs.append((seen, rig.clock.now_ns, bus.transactions,
                      [(r.time_ns, r.message) for r in rig.misuse.records]))
@@ -302,6 +305,31 @@ def test_the_linux_master_reads_a_run_one_transaction_per_register():
     messages_read = smbus2.i2c_msg.read
     assert messages_read  # the real i2c_msg is used
     assert isinstance(master, I2CSingleRegisterReads)
-    assert read_six_registers_singly(master, 0x53, 0x32) == bytes(r ^ 0x5A for r in range(0x32,
-                                                                                        0x38))
-    assert bus.transactions == list(range(0x32, 0x38))
+    assert read_samples_singly(master, 0x53, 0x32, 2) == bytes(r ^ 0x5A for r in range(0x32,
+                                                                                      0x38)) * 2
+    assert bus.transactions == list(range(0x32, 0x38)) * 2
+
+
+# -- the drivers --------------------------------------------------------------------------------
+@pytest.mark.parametrize("sensor", ["accel", "gyro", "mag"])
+@pytest.mark.parametrize("per_register", [True, False])
+def test_a_drivers_samples_in_one_call_are_its_samples_one_by_one(sensor, per_register):
+    """``read_raw_samples(n)`` reads what ``n`` calls of ``read_raw`` read, at the same
+    instants, leaving the chip and bus in the same state (the per-register samples go down as
+    one run)."""
+    runs = []
+    for one_call in (True, False):
+        chain = build_chain(7)
+        driver = getattr(chain.uav, sensor)
+        bus = chain.rig.uav.i2c(1)
+        seen = []
+        for count in (1, 2, 3, 2):
+            chain.rig.clock.advance(2_345_678)
+            if one_call:
+                seen.append(driver.read_raw_samples(count, per_register))
+            else:
+                seen.append([driver.read_raw(per_register) for _ in range(count)])
+            seen.append((chain.rig.clock.now_ns, bus._carry_ps, bus.transactions))
+        seen.append([(r.time_ns, r.message) for r in chain.rig.misuse.records])
+        runs.append(seen)
+    assert runs[0] == runs[1]
