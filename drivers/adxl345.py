@@ -76,6 +76,7 @@ FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
 Raw = tuple[int, int, int]
 Vector = tuple[float, float, float]
 _UNPACK = struct.Struct("<hhh").unpack
+_UNPACK_EACH = struct.Struct("<hhh").iter_unpack  # samples back to back
 
 
 class ADXL345Error(Exception):
@@ -362,6 +363,12 @@ class ADXL345Driver:
             return x >> shift, y >> shift, z >> shift
         return x, y, z
 
+    def _decode_samples(self, data: bytes) -> list[Raw]:
+        """Six bytes a sample, back to back, each decoded as :meth:`_decode` does."""
+        if self.output.justify_left:
+            return [self._decode(data[i:i + 6]) for i in range(0, len(data), 6)]
+        return list(_UNPACK_EACH(data))
+
     def read_raw(self, per_register: bool = False) -> Raw:
         """One sample (x, y, z) in LSB, from one six-byte read (coherent, pops one entry).
 
@@ -377,8 +384,7 @@ class ADXL345Driver:
         ``per_register``, their 6 * ``count`` transactions go to the master as one run."""
         if not per_register:
             return [self._decode(self._regs.read(REG_DATAX0, 6)) for _ in range(count)]
-        data = self._regs.read_samples_singly(REG_DATAX0, count)
-        return [self._decode(data[i:i + 6]) for i in range(0, 6 * count, 6)]
+        return self._decode_samples(self._regs.read_samples_singly(REG_DATAX0, count))
 
     def read_g(self) -> Vector:
         f = 1.0 / self.output.lsb_per_g

@@ -23,6 +23,7 @@ from .hal import ONE_BYTE, Clock, Delay, GPIOLine, I2CMaster, read_samples_singl
 ADDRESS = 0x1E
 IDENTIFICATION = b"H43"
 _UNPACK_XZY = struct.Struct(">hhh").unpack  # the data registers: X, Z, Y big-endian (§2.4)
+_UNPACK_EACH_XZY = struct.Struct(">hhh").iter_unpack  # samples back to back
 
 REG_CRA, REG_CRB, REG_MR = 0x00, 0x01, 0x02
 REG_DATA, REG_SR, REG_IRA = 0x03, 0x09, 0x0A
@@ -305,11 +306,7 @@ class HMC5883LDriver:
         if not per_register:
             return [self.read_raw() for _ in range(count)]
         d = read_samples_singly(self.i2c, self.address, REG_DATA, count)
-        samples = []
-        for i in range(0, 6 * count, 6):
-            x, z, y = _UNPACK_XZY(d[i:i + 6])
-            samples.append((x, y, z))
-        return samples
+        return [(x, y, z) for x, z, y in _UNPACK_EACH_XZY(d)]
 
     def read_sample(self) -> MagSample:
         """The data registers now; in continuous mode the latest result."""

@@ -37,6 +37,8 @@ I2C_AUTO_INCREMENT = 0x80
 SPI_READ, SPI_MULTI = 0x80, 0x40
 _UNPACK_LITTLE = struct.Struct("<hhh").unpack
 _UNPACK_BIG = struct.Struct(">hhh").unpack
+_UNPACK_EACH_LITTLE = struct.Struct("<hhh").iter_unpack  # samples back to back
+_UNPACK_EACH_BIG = struct.Struct(">hhh").iter_unpack
 
 FULL_SCALE_CODES = {250: 0b00, 500: 0b01, 2000: 0b10}
 SENSITIVITY_DPS = {250: 8.75e-3, 500: 17.5e-3, 2000: 70e-3}  # section 5.4
@@ -322,6 +324,10 @@ class L3G4200DDriver:
         3.4)."""
         return (_UNPACK_BIG if self._ctrl4 & 0x40 else _UNPACK_LITTLE)(data)
 
+    def _decode_samples(self, data: bytes) -> list[RawTriple]:
+        """Six bytes a sample, back to back, each decoded as :meth:`_decode` does."""
+        return list((_UNPACK_EACH_BIG if self._ctrl4 & 0x40 else _UNPACK_EACH_LITTLE)(data))
+
     def read_raw(self, per_register: bool = False) -> RawTriple:
         """One X, Y, Z sample in LSB: one 6-byte read from OUT_X_L with auto-increment.
 
@@ -337,8 +343,7 @@ class L3G4200DDriver:
         ``per_register``, their 6 * ``count`` transactions go to the master as one run."""
         if not per_register:
             return [self._decode(self._regs.read(OUT_X_L, 6)) for _ in range(count)]
-        data = self._regs.read_samples_singly(OUT_X_L, count)
-        return [self._decode(data[i:i + 6]) for i in range(0, 6 * count, 6)]
+        return self._decode_samples(self._regs.read_samples_singly(OUT_X_L, count))
 
     def read_dps(self, corrected: bool = True) -> Triple:
         """One sample in deg/s; with ``corrected`` and a calibration, bias removed (eq. 4)."""

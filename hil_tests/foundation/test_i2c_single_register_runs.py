@@ -311,16 +311,26 @@ def test_the_linux_master_reads_a_run_one_transaction_per_register():
 
 
 # -- the drivers --------------------------------------------------------------------------------
-@pytest.mark.parametrize("sensor", ["accel", "gyro", "mag"])
+# the chain's formats, and the others the drivers decode: ADXL345 left-justified (section 4.5),
+# L3G4200D big-endian (BLE, section 3.4)
+FORMATS = {"accel": [None, {"range_g": 4, "full_resolution": False, "justify_left": True}],
+           "gyro": [None, {"odr_hz": 400, "big_endian": True}], "mag": [None]}
+
+
+@pytest.mark.parametrize(("sensor", "setting"), [(sensor, setting) for sensor in FORMATS
+                                                 for setting in FORMATS[sensor]])
 @pytest.mark.parametrize("per_register", [True, False])
-def test_a_drivers_samples_in_one_call_are_its_samples_one_by_one(sensor, per_register):
+def test_a_drivers_samples_in_one_call_are_its_samples_one_by_one(sensor, setting,
+                                                                  per_register):
     """``read_raw_samples(n)`` reads what ``n`` calls of ``read_raw`` read, at the same
     instants, leaving the chip and bus in the same state (the per-register samples go down as
-    one run)."""
+    one run), and decodes them the same way in every data format."""
     runs = []
     for one_call in (True, False):
         chain = build_chain(7)
         driver = getattr(chain.uav, sensor)
+        if setting is not None:
+            driver.configure(**setting)
         bus = chain.rig.uav.i2c(1)
         seen = []
         for count in (1, 2, 3, 2):
