@@ -644,7 +644,10 @@ class ADXL345(SensorChip):
             else:
                 self.sync()
             value = self._data[addr - DATAX0]
-            self._data_read_done()
+            if self.fifo.mode == BYPASS and not (self._ready or self._lost):
+                self._data_touched = False  # what _data_read_done does with nothing to clear
+            else:
+                self._data_read_done()
             return ONE_BYTE[value], addr + 1 if increment else addr
         return super().read_single(addr, increment)
 

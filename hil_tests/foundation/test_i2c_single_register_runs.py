@@ -27,7 +27,12 @@ from emulator.regmap import Access, Register, RegisterMap
 from emulator.rigs import paper_rig
 from hil.chain import build_chain
 
-from .test_i2c_register_read import CHIPS, TIMINGS, WRITES
+from .test_i2c_register_read import CHIPS, TIMINGS
+from .test_i2c_register_read import WRITES as REGISTER_READ_WRITES
+
+# those writes, and the ADXL345's FIFO_CTL in stream and FIFO mode (adxl345.md 5.2; a data read
+# pops an entry, 5.3) and back in bypass
+WRITES = [*REGISTER_READ_WRITES, (0x53, 0x38, 0x80), (0x53, 0x38, 0x40), (0x53, 0x38, 0x00)]
 
 # the data registers the firmware reads one by one (ADXL345 DATAX0.., L3G4200D OUT_X_L.. with
 # and without the auto-increment bit, HMC5883L DXRA..), and runs that cross into other registers
@@ -108,6 +113,8 @@ def _run(ops, general: bool, settled: bool):
 @example([("filter", 0x53), ("filter", 0x69), ("filter", 0x1E), ("listen", "HMC_DRDY"),
           ("write", 0), ("write", 1), ("write", 4), ("write", 9), ("wait", 20_000_000),
           ("run", 0x53, 0, 6), ("run", 0x69, 0, 6), ("run", 0x1E, 0, 6)], True)
+@example([("write", 0), ("write", 1), ("write", 12), ("wait", 20_000_000), ("run", 0x53, 0, 6),
+          ("run", 0x53, 0, 6), ("write", 13), ("wait", 20_000_000), ("run", 0x53, 0, 6)], True)
 # someone starts listening to DRDY after the HMC5883L's last access: its next read arms the edge
 @example([("write", 10), ("wait", 20_000_000), ("run", 0x1E, 0, 6), ("listen", "HMC_DRDY"),
           ("run", 0x1E, 0, 6), ("wait", 200_000_000)], True)
