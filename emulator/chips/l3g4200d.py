@@ -508,10 +508,15 @@ class L3G4200D(SensorChip):
         else:
             complete = bool(upper)
         pins_follow = False
-        if complete:
-            ready = self._zyxda
-            self._read_done(1 << axis)
-            pins_follow = ready and not self._zyxda
+        if complete:  # the axis' pair has been read: DA and OR clear (section 3.8), BDU releases
+            kept = ~(1 << axis)
+            self._da &= kept
+            self._or &= kept
+            if not self._da & self._axes:
+                pins_follow = self._zyxda  # the read clears ZYXDA
+                self._zyxda = self._zyxor = False
+            if self._bdu:
+                self._refresh_out()
         if addr == OUT_Z_H and self._fifo.active and self._fifo.pop():
             self._refresh_out()
             pins_follow = True
@@ -525,15 +530,6 @@ class L3G4200D(SensorChip):
     on_read_out_y_h = partialmethod(_read_out_byte, 0x2B)
     on_read_out_z_l = partialmethod(_read_out_byte, 0x2C)
     on_read_out_z_h = partialmethod(_read_out_byte, 0x2D)
-
-    def _read_done(self, axes: int) -> None:
-        """Axes whose output pair has been read: DA and OR clear (section 3.8); BDU releases."""
-        self._da &= ~axes
-        self._or &= ~axes
-        if not self._da & self._axes:
-            self._zyxda = self._zyxor = False
-        if self._bdu:
-            self._refresh_out()
 
     def _refresh_out(self) -> None:
         """Unlocked pairs show the newest sample (bypass) or the FIFO's oldest entry."""
