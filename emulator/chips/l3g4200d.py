@@ -574,6 +574,20 @@ class L3G4200D(SensorChip):
     def write_register(self, addr: int, value: int) -> None:
         self.write_block(addr, ONE_BYTE[value & 0xFF], False)
 
+    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
+        """An OUT register read alone: :meth:`read_block`'s one-register path (the part has no
+        end-of-access rule), with :meth:`sync`'s test for a span before ``_quiet_until_ns``
+        made in line (the per-register sample's reads mostly come between two samples)."""
+        if OUT_X_L <= addr <= OUT_Z_H:
+            now = self.clock.now_ns
+            if now < self._quiet_until_ns and self.time_filter is None:
+                self._synced_ns = now  # what sync does for a span that changes nothing
+            else:
+                self.sync()
+            value = self._read_out_byte(addr)
+            return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
+        return super().read_single(addr, increment)
+
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything
         else byte by byte."""
@@ -608,20 +622,6 @@ class L3G4200D(SensorChip):
         if self._pins:
             self._pins_changed()
         return b"".join(chunks), OUT_X_L if rolling else FIFO_CTRL_REG
-
-    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
-        """An OUT register read alone: :meth:`read_block`'s one-register path (the part has no
-        end-of-access rule), with :meth:`sync`'s test for a span before ``_quiet_until_ns``
-        made in line (the per-register sample's reads mostly come between two samples)."""
-        if OUT_X_L <= addr <= OUT_Z_H:
-            now = self.clock.now_ns
-            if now < self._quiet_until_ns and self.time_filter is None:
-                self._synced_ns = now  # what sync does for a span that changes nothing
-            else:
-                self.sync()
-            value = self._read_out_byte(addr)
-            return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
-        return super().read_single(addr, increment)
 
     # -- time -------------------------------------------------------------------------------------
     def _next_due_ns(self) -> int:
