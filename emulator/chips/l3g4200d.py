@@ -508,10 +508,15 @@ class L3G4200D(SensorChip):
         else:
             complete = bool(upper)
         pins_follow = False
-        if complete:
-            ready = self._zyxda
-            self._read_done(1 << axis)
-            pins_follow = ready and not self._zyxda
+        if complete:  # the axis' pair has been read: DA and OR clear (section 3.8), BDU releases
+            kept = ~(1 << axis)
+            self._da &= kept
+            self._or &= kept
+            if not self._da & self._axes:
+                pins_follow = self._zyxda  # the read clears ZYXDA
+                self._zyxda = self._zyxor = False
+            if self._bdu:
+                self._refresh_out()
         if addr == OUT_Z_H and self._fifo.active and self._fifo.pop():
             self._refresh_out()
             pins_follow = True
@@ -525,15 +530,6 @@ class L3G4200D(SensorChip):
     on_read_out_y_h = partialmethod(_read_out_byte, 0x2B)
     on_read_out_z_l = partialmethod(_read_out_byte, 0x2C)
     on_read_out_z_h = partialmethod(_read_out_byte, 0x2D)
-
-    def _read_done(self, axes: int) -> None:
-        """Axes whose output pair has been read: DA and OR clear (section 3.8); BDU releases."""
-        self._da &= ~axes
-        self._or &= ~axes
-        if not self._da & self._axes:
-            self._zyxda = self._zyxor = False
-        if self._bdu:
-            self._refresh_out()
 
     def _refresh_out(self) -> None:
         """Unlocked pairs show the newest sample (bypass) or the FIFO's oldest entry."""
@@ -577,6 +573,20 @@ class L3G4200D(SensorChip):
 
     def write_register(self, addr: int, value: int) -> None:
         self.write_block(addr, ONE_BYTE[value & 0xFF], False)
+
+    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
+        """An OUT register read alone: :meth:`read_block`'s one-register path (the part has no
+        end-of-access rule), with :meth:`sync`'s test for a span before ``_quiet_until_ns``
+        made in line (the per-register sample's reads mostly come between two samples)."""
+        if OUT_X_L <= addr <= OUT_Z_H:
+            now = self.clock.now_ns
+            if now < self._quiet_until_ns and self.time_filter is None:
+                self._synced_ns = now  # what sync does for a span that changes nothing
+            else:
+                self.sync()
+            value = self._read_out_byte(addr)
+            return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
+        return super().read_single(addr, increment)
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything
