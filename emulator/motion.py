@@ -18,6 +18,7 @@ from bisect import bisect_right
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from .world import MotionState
 
 Vector = tuple[float, float, float]
 AngleFn = Callable[[float], tuple[float, float]]  # t -> (angle rad, rate rad/s)
+AttitudeAndAccelFn = Callable[[float], tuple[rot.Quaternion, Vector]]
 _sin, _cos = math.sin, math.cos
 
 
@@ -42,33 +44,148 @@ def body_rate_from_euler(pitch: float, roll: float, pitch_rate: float, roll_rate
     return (cr * vx - sr * vz, vy + roll_rate, sr * vx + cr * vz)
 
 
+@dataclass(frozen=True)
+class Constant:
+    """An angle held at ``angle`` rad: (angle, 0)."""
+
+    angle: float
+
+    def __call__(self, t: float) -> tuple[float, float]:
+        return self.angle, 0.0
+
+
+@dataclass(frozen=True)
+class Sinusoid:
+    """mean + amplitude sin(omega t + phase) rad, with its exact rate
+    amplitude omega cos(omega t + phase) (``rate_amplitude`` = amplitude * omega, formed once)."""
+
+    mean: float
+    amplitude: float
+    omega: float
+    phase: float
+    rate_amplitude: float = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rate_amplitude", self.amplitude * self.omega)
+
+    def __call__(self, t: float) -> tuple[float, float]:
+        x = self.omega * t + self.phase
+        return self.mean + self.amplitude * _sin(x), self.rate_amplitude * _cos(x)
+
+
 def constant(value_deg: float) -> AngleFn:
-    v = math.radians(value_deg)
-    return lambda _t: (v, 0.0)
+    return Constant(math.radians(value_deg))
 
 
 def sinusoid(mean_deg: float, amplitude_deg: float, frequency_hz: float,
              phase_deg: float = 0.0) -> AngleFn:
     """mean + A sin(2 pi f t + phase), with its exact rate A 2 pi f cos(2 pi f t + phase)."""
-    m, a = math.radians(mean_deg), math.radians(amplitude_deg)
-    w, p = 2 * math.pi * frequency_hz, math.radians(phase_deg)
-    aw = a * w  # the rate's amplitude, the first product of a * w * cos(...)
+    return Sinusoid(math.radians(mean_deg), math.radians(amplitude_deg), 2 * math.pi * frequency_hz,
+                    math.radians(phase_deg))
 
-    def angle_and_rate(t: float) -> tuple[float, float]:
-        x = w * t + p
-        return m + a * _sin(x), aw * _cos(x)
 
-    return angle_and_rate
+class _Axis(NamedTuple):
+    """One Euler angle as :func:`_euler_functions` evaluates it: a :class:`Sinusoid`'s or a
+    :class:`Constant`'s numbers (``call`` None), or any other angle function to call."""
+
+    call: AngleFn | None
+    moves: bool = False
+    mean: float = 0.0
+    amplitude: float = 0.0
+    omega: float = 0.0
+    phase: float = 0.0
+    rate_amplitude: float = 0.0
+
+
+def _axis(fn: AngleFn) -> _Axis:
+    if type(fn) is Sinusoid:
+        return _Axis(None, True, fn.mean, fn.amplitude, fn.omega, fn.phase, fn.rate_amplitude)
+    if type(fn) is Constant:
+        return _Axis(None, False, fn.angle)
+    return _Axis(fn)
+
+
+def _euler_functions(pitch: AngleFn, roll: AngleFn, yaw: AngleFn,
+                     accel: Callable[[float], Vector] | None
+                     ) -> tuple[Callable[[float], Vector], AttitudeAndAccelFn]:
+    """``EulerMotion.body_rate_at`` and ``attitude_and_accel_at`` for these angle functions.
+
+    Each evaluates the three angles in one function: a sinusoid's or a constant's numbers
+    written out (the very operations of its ``__call__``), any other angle function called.
+    The rate leaves out the yaw angle, the attitude the rates: nothing they return uses them.
+    """
+    p_call, p_moves, pm, pa, pw, pp, paw = _axis(pitch)
+    r_call, r_moves, rm, ra, rw, rp, raw = _axis(roll)
+    y_call, y_moves, ym, ya, yw, yp, yaw_ = _axis(yaw)
+
+    def body_rate_at(t: float) -> Vector:
+        if p_call is not None:
+            p, pd = p_call(t)
+        elif p_moves:
+            x = pw * t + pp
+            p, pd = pm + pa * _sin(x), paw * _cos(x)
+        else:
+            p, pd = pm, 0.0
+        if r_call is not None:
+            r, rd = r_call(t)
+        elif r_moves:
+            x = rw * t + rp
+            r, rd = rm + ra * _sin(x), raw * _cos(x)
+        else:
+            r, rd = rm, 0.0
+        if y_call is not None:
+            yd = y_call(t)[1]
+        elif y_moves:
+            yd = yaw_ * _cos(yw * t + yp)
+        else:
+            yd = 0.0
+        return body_rate_from_euler(p, r, pd, rd, yd)
+
+    def attitude_and_accel_at(t: float) -> tuple[rot.Quaternion, Vector]:
+        if p_call is not None:
+            p = p_call(t)[0]
+        elif p_moves:
+            p = pm + pa * _sin(pw * t + pp)
+        else:
+            p = pm
+        if r_call is not None:
+            r = r_call(t)[0]
+        elif r_moves:
+            r = rm + ra * _sin(rw * t + rp)
+        else:
+            r = rm
+        if y_call is not None:
+            y = y_call(t)[0]
+        elif y_moves:
+            y = ym + ya * _sin(yw * t + yp)
+        else:
+            y = ym
+        return rot.from_euler(p, r, y), (accel(t) if accel is not None else (0.0, 0.0, 0.0))
+
+    return body_rate_at, attitude_and_accel_at
 
 
 @dataclass(frozen=True)
 class EulerMotion:
-    """Attitude from three angle functions; linear acceleration from an optional function."""
+    """Attitude from three angle functions; linear acceleration from an optional function.
+
+    ``state`` calls the angle functions; ``body_rate_at(t_s)`` is ``state(t_s).body_rate``
+    without the attitude and ``attitude_and_accel_at(t_s)`` is ``state(t_s)``'s attitude and
+    linear acceleration without the rate, each made once for the motion (the angle functions
+    are functions of time only, so evaluating them again gives the same angles).
+    """
 
     pitch: AngleFn
     roll: AngleFn
     yaw: AngleFn
     accel: Callable[[float], Vector] | None = None
+    body_rate_at: Callable[[float], Vector] = field(init=False, repr=False, compare=False)
+    attitude_and_accel_at: AttitudeAndAccelFn = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        rate, attitude = _euler_functions(self.pitch, self.roll, self.yaw, self.accel)
+        object.__setattr__(self, "body_rate_at", rate)
+        object.__setattr__(self, "attitude_and_accel_at", attitude)
 
     def state(self, t_s: float) -> MotionState:
         p, pd = self.pitch(t_s)
@@ -78,22 +195,6 @@ class EulerMotion:
         w = body_rate_from_euler(p, r, pd, rd, yd)
         a = self.accel(t_s) if self.accel is not None else (0.0, 0.0, 0.0)
         return MotionState(q, w, a)
-
-    def body_rate_at(self, t_s: float) -> Vector:
-        """``state(t_s).body_rate`` without the attitude (the angle functions are functions of
-        time only, so calling them again gives the same angles)."""
-        p, pd = self.pitch(t_s)
-        r, rd = self.roll(t_s)
-        _, yd = self.yaw(t_s)
-        return body_rate_from_euler(p, r, pd, rd, yd)
-
-    def attitude_and_accel_at(self, t_s: float) -> tuple[rot.Quaternion, Vector]:
-        """``state(t_s)``'s attitude and linear acceleration without the rate (as above)."""
-        p, _ = self.pitch(t_s)
-        r, _ = self.roll(t_s)
-        y, _ = self.yaw(t_s)
-        return rot.from_euler(p, r, y), (self.accel(t_s) if self.accel is not None
-                                         else (0.0, 0.0, 0.0))
 
 
 def static(pitch: float = 0.0, roll: float = 0.0, yaw: float = 0.0) -> EulerMotion:

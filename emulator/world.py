@@ -10,6 +10,7 @@ Units: m/s^2, rad/s, gauss; angles in degrees only at the API's edges (``hold``,
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -22,6 +23,7 @@ from .errors import ConfigError, check_choice
 Vector = tuple[float, float, float]
 STANDARD_GRAVITY = 9.80665
 QUANTITIES = ("specific_force", "angular_rate", "magnetic_field")
+InputFn = Callable[[int], Vector]  # virtual time in ns -> a sensor's input
 
 
 @dataclass(frozen=True)
@@ -137,7 +139,7 @@ class Mount:
         return cls(tuple(tuple(c[j][i] for j in range(3)) for i in range(3)))  # type: ignore
 
 
-@dataclass
+@dataclass(frozen=True)
 class Airframe:
     """The airframe's magnetic disturbance: ``B_body' = soft_iron @ B_body + hard_iron``."""
 
@@ -151,6 +153,60 @@ def _det(m: Sequence[Sequence[float]]) -> float:
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]))
 
 
+class WorldInput:
+    """A chip's input from the world (:meth:`World.source`): ``at(t_ns)`` is the quantity at
+    virtual time ``t_ns`` in the chip's axes, and so is calling the input.
+
+    ``at`` is a function made for the world as it is: the motion in force now, its start and
+    time offset, Earth, the airframe and this input's mounting bound into it. The world makes
+    it again whenever one of them changes (:meth:`World.set_motion`, ``hold``, ``spin``, a new
+    ``motion``, ``earth`` or ``airframe``); times before the motion's start go to the world's
+    general path, which finds the motion that was in force then. A chip may keep ``at`` for
+    as long as nothing but its own sampling runs.
+    """
+
+    __slots__ = ("__weakref__", "at", "chip_from_body", "quantity")
+
+    def __init__(self, quantity: str, chip_from_body: rot.Matrix | None, at: InputFn) -> None:
+        self.quantity = quantity
+        self.chip_from_body = chip_from_body
+        self.at = at
+
+    def __call__(self, t_ns: int) -> Vector:
+        return self.at(t_ns)
+
+
+def _nothing_earlier(t_ns: int) -> Vector:
+    """What comes before the start of time (the general path's ``earlier``: never asked)."""
+    raise AssertionError(f"no motion before the start of time ({t_ns} ns)")
+
+
+def _body_rate_at(motion: Motion) -> Callable[[float], Vector]:
+    """The motion's body rate at its own time: its ``body_rate_at``, or its state's rate."""
+    at = getattr(motion, "body_rate_at", None)
+    if at is not None:
+        return at
+    return lambda t: motion.state(t).body_rate
+
+
+def _attitude_and_accel_at(motion: Motion) -> Callable[[float], tuple[rot.Quaternion, Vector]]:
+    """The motion's attitude and linear acceleration at its own time: its
+    ``attitude_and_accel_at``, or its state's."""
+    at = getattr(motion, "attitude_and_accel_at", None)
+    if at is not None:
+        return at
+
+    def from_state(t: float) -> tuple[rot.Quaternion, Vector]:
+        s = motion.state(t)
+        return s.attitude, s.linear_accel
+
+    return from_state
+
+
+# Settings the world's inputs are made from: assigning one makes them again.
+_INPUT_SETTINGS = frozenset({"motion", "earth", "airframe"})
+
+
 @dataclass
 class World:
     """Earth, airframe and motion, read on a rig's clock."""
@@ -162,19 +218,15 @@ class World:
     temperature_c: float = 25.0
 
     def __post_init__(self) -> None:
-        # what was evaluated at the time _cache_t (seconds): the state, the attitude with the
-        # linear acceleration, C_b^n, and each input
-        self._cache_t: float | None = None
-        self._cache_state: MotionState | None = None
-        self._cache_q: rot.Quaternion | None = None
-        self._cache_c: rot.Matrix | None = None
-        self._cache_accel: Vector | None = None
-        self._cache_rate: Vector | None = None
-        self._cache_force: Vector | None = None
-        self._cache_field: Vector | None = None
         self._history: list[tuple[float, Motion, float]] = []
         self.motion_start_s = -math.inf
         self._offset = 0.0
+        self._inputs: weakref.WeakSet[WorldInput] = weakref.WeakSet()
+
+    def __setattr__(self, name: str, value: object) -> None:
+        object.__setattr__(self, name, value)
+        if name in _INPUT_SETTINGS and "_inputs" in self.__dict__:
+            self._make_inputs()
 
     # -- setting the motion ---------------------------------------------------------------------
     def set_motion(self, motion: Motion, *, local_time: bool = False) -> None:
@@ -187,10 +239,9 @@ class World:
         start = self.clock.now_ns / 1e9
         self._history = [h for h in self._history if h[0] < start]
         self._history.append((self.motion_start_s, self.motion, self._offset))
-        self.motion = motion
         self.motion_start_s = start
         self._offset = start if local_time else 0.0
-        self._cache_t = None
+        self.motion = motion  # last: the inputs are made again from all three
 
     def hold(self, pitch: float = 0.0, roll: float = 0.0, yaw: float = 0.0) -> None:
         """Hold the airframe still at (pitch, roll, yaw) degrees, the paper's Z-X-Y order."""
@@ -225,101 +276,99 @@ class World:
         _, motion, offset = self._history[0]
         return motion, offset
 
-    # Each sensor asks for one input at its own sample times, so each input is evaluated only
-    # when asked, from what the motion gives at that time, all cached for that time. The
-    # angular rate takes the motion's ``body_rate_at`` where it has one (the state's rate without
-    # the attitude), specific force and field its ``attitude_and_accel_at`` (the state without
-    # the rate); those give the very numbers of the state, so what is cached does not depend
-    # on which input was asked first.
-    def _at(self, t_ns: int) -> float:
-        """``t_ns`` in seconds, with the cache moved to that time."""
-        t = t_ns / 1e9
-        if t != self._cache_t:
-            self._cache_t = t
-            self._cache_state = self._cache_q = self._cache_c = self._cache_accel = None
-            self._cache_rate = self._cache_force = self._cache_field = None
-        return t
-
-    def _attitude_and_accel(self, t: float) -> tuple[rot.Quaternion, Vector]:
-        """The attitude and the linear acceleration at ``t`` (the cache's time)."""
-        q = self._cache_q
-        if q is not None:
-            return q, self._cache_accel  # type: ignore[return-value]
-        s = self._cache_state
-        if s is not None:
-            q, a = s.attitude, s.linear_accel
-        else:
-            motion, offset = self._motion_at(t)
-            without_rate = getattr(motion, "attitude_and_accel_at", None)
-            if without_rate is not None:
-                q, a = without_rate(t - offset)
-            else:
-                s = self._cache_state = motion.state(t - offset)
-                q, a = s.attitude, s.linear_accel
-        self._cache_q = q
-        self._cache_accel = a
-        return q, a
-
-    def _matrix(self, t: float) -> rot.Matrix:
-        """C_b^n at ``t`` (the cache's time)."""
-        c = self._cache_c
-        if c is None:
-            c = self._cache_c = rot.to_matrix(self._attitude_and_accel(t)[0])
-        return c
-
+    # The three inputs at any time: each finds the motion in force then and evaluates only what
+    # it needs (the rate its ``body_rate_at``, force and field its ``attitude_and_accel_at``,
+    # which give the state's very numbers).
     def specific_force(self, t_ns: int) -> Vector:
         """Specific force in body axes, m/s^2 (flat and still: (0, 0, +g))."""
-        t = self._at(t_ns)
-        force = self._cache_force
-        if force is None:
-            q, a = self._attitude_and_accel(t)
-            v_z = a[2] + self.earth.gravity_mps2
-            # no horizontal acceleration: C^T (0, 0, v_z) from C's third row, while its terms
-            # are nonzero (rot.transpose_apply_vertical says when they are not)
-            if a[0] == 0.0 and a[1] == 0.0:
-                force = rot.transpose_apply_vertical(q, v_z)
-            if force is None:
-                force = rot.transpose_apply(self._matrix(t), (a[0], a[1], v_z))
-            self._cache_force = force
-        return force
+        return self._general("specific_force", t_ns)
 
     def angular_rate(self, t_ns: int) -> Vector:
         """Body angular rate, rad/s."""
-        t = self._at(t_ns)
-        rate = self._cache_rate
-        if rate is None:
-            s = self._cache_state
-            if s is None:
-                motion, offset = self._motion_at(t)
-                only_rate = getattr(motion, "body_rate_at", None)
-                if only_rate is not None:
-                    rate = self._cache_rate = only_rate(t - offset)
-                    return rate
-                s = self._cache_state = motion.state(t - offset)
-            rate = self._cache_rate = s.body_rate
-        return rate
+        return self._general("angular_rate", t_ns)
 
     def magnetic_field(self, t_ns: int) -> Vector:
         """Magnetic field in body axes, gauss (Earth field through the airframe's iron)."""
-        t = self._at(t_ns)
-        b = self._cache_field
-        if b is None:
-            b = rot.transpose_apply(self._matrix(t), self.earth.field_enu)
-            iron = self.airframe
-            b = rot.apply(iron.soft_iron, b)
-            h = iron.hard_iron_gauss
-            b = self._cache_field = (b[0] + h[0], b[1] + h[1], b[2] + h[2])
-        return b
+        return self._general("magnetic_field", t_ns)
+
+    def _general(self, quantity: str, t_ns: int) -> Vector:
+        motion, offset = self._motion_at(t_ns / 1e9)
+        return self._input_at(quantity, motion, -math.inf, offset, None, _nothing_earlier)(t_ns)
 
     def euler_deg(self, t_ns: int) -> tuple[float, float, float]:
         """True (pitch, roll, yaw) in degrees at ``t_ns``."""
         return tuple(math.degrees(a) for a in rot.to_euler(self.state(t_ns / 1e9).attitude))
 
-    def source(self, quantity: str, mount: Mount | None = None) -> Callable[[int], Vector]:
+    def source(self, quantity: str, mount: Mount | None = None) -> WorldInput:
         """A chip's input: ``quantity`` at time t_ns in the chip's axes for ``mount``."""
         check_choice("quantity", quantity, QUANTITIES)
-        body: Callable[[int], Vector] = getattr(self, quantity)
-        if mount is None or mount == Mount():
-            return body
-        m = mount.chip_from_body
-        return lambda t_ns: rot.apply(m, body(t_ns))
+        m = None if mount is None or mount == Mount() else mount.chip_from_body
+        world_input = WorldInput(quantity, m, self._input_now(quantity, m))
+        self._inputs.add(world_input)
+        return world_input
+
+    # -- the inputs' functions ------------------------------------------------------------------
+    def _make_inputs(self) -> None:
+        """Make every input's function again (a setting it was made from has changed)."""
+        for world_input in self._inputs:
+            world_input.at = self._input_now(world_input.quantity, world_input.chip_from_body)
+
+    def _input_now(self, quantity: str, m: rot.Matrix | None) -> InputFn:
+        """``quantity``'s function for the world as it is now; earlier motions through the
+        general path."""
+        return self._input_at(quantity, self.motion, self.motion_start_s, self._offset, m,
+                              getattr(self, quantity))
+
+    def _input_at(self, quantity: str, motion: Motion, start: float, offset: float,
+                  m: rot.Matrix | None, earlier: InputFn) -> InputFn:
+        """``quantity`` at t_ns in chip axes (``m``: chip_from_body, None for body axes) while
+        ``motion`` is in force, from ``start`` (seconds) on and evaluated at t - ``offset``;
+        before ``start``, ``earlier(t_ns)`` in body axes. Each is one function of the sample
+        time, with the settings bound, doing what reading the world did step by step."""
+        apply = rot.apply
+        if quantity == "angular_rate":
+            rate_at = _body_rate_at(motion)
+
+            def angular_rate(t_ns: int) -> Vector:
+                t = t_ns / 1e9
+                w = earlier(t_ns) if t < start else rate_at(t - offset)
+                return w if m is None else apply(m, w)
+
+            return angular_rate
+        attitude_at = _attitude_and_accel_at(motion)
+        if quantity == "specific_force":
+            gravity = self.earth.gravity_mps2
+            vertical, transpose_apply, to_matrix = (rot.transpose_apply_vertical,
+                                                    rot.transpose_apply, rot.to_matrix)
+
+            def specific_force(t_ns: int) -> Vector:
+                t = t_ns / 1e9
+                if t < start:
+                    f = earlier(t_ns)
+                else:
+                    q, a = attitude_at(t - offset)
+                    v_z = a[2] + gravity
+                    # no horizontal acceleration: C^T (0, 0, v_z) from C's third row, while its
+                    # terms are nonzero (rot.transpose_apply_vertical says when they are not)
+                    f = vertical(q, v_z) if a[0] == 0.0 and a[1] == 0.0 else None
+                    if f is None:
+                        f = transpose_apply(to_matrix(q), (a[0], a[1], v_z))
+                return f if m is None else apply(m, f)
+
+            return specific_force
+        field_enu = self.earth.field_enu
+        soft_iron = self.airframe.soft_iron
+        hx, hy, hz = self.airframe.hard_iron_gauss
+        transpose_apply, to_matrix = rot.transpose_apply, rot.to_matrix
+
+        def magnetic_field(t_ns: int) -> Vector:
+            t = t_ns / 1e9
+            if t < start:
+                b = earlier(t_ns)
+            else:
+                b = apply(soft_iron, transpose_apply(to_matrix(attitude_at(t - offset)[0]),
+                                                     field_enu))
+                b = (b[0] + hx, b[1] + hy, b[2] + hz)
+            return b if m is None else apply(m, b)
+
+        return magnetic_field

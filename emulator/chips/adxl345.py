@@ -304,14 +304,14 @@ class ADXL345(SensorChip):
                       for i in range(3))
         s0, s1, s2 = (sens[i] * e.self_test_g[i] / SELF_TEST_SETTLE_SAMPLES for i in range(3))
         o0, o1, o2 = self._ofs
-        source = self._source
+        world_input = self._input
         noisy = not self.ideal
         floor = math.floor
         lo, hi = NATIVE_MIN, NATIVE_MAX
 
         def counts(t_ns: int, self_test_level: int, noise: NoiseStream,
                    sigma: tuple[float, float]) -> Counts:
-            fx, fy, fz = source(t_ns)
+            fx, fy, fz = world_input.at(t_ns)
             x = m0 * fx + m1 * fy + m2 * fz + b0
             y = m3 * fx + m4 * fy + m5 * fz + b1
             z = m6 * fx + m7 * fy + m8 * fz + b2

@@ -27,6 +27,7 @@ import numpy as np
 from ..clock import VirtualClock
 from ..errors import ConfigError, MisuseLog
 from ..regmap import RegisterFile, RegisterMap
+from ..world import WorldInput
 
 Vector = tuple[float, float, float]
 InputSource = Callable[[int], Vector]
@@ -243,21 +244,29 @@ class SensorChip(RegisterChip):
         super().__init__(clock, name=name, misuse=misuse)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.noise = NoiseStream(self.rng)
-        self._source: InputSource = _zero
+        self._set_source(_zero)
         self.temperature_c: float = 25.0
 
     def connect_input(self, source: InputSource) -> None:
         """``source(t_ns)`` gives the physical input in chip axes (SI units, field in gauss)."""
         if not callable(source):
             raise ConfigError("source", source, "a callable taking virtual time in ns")
-        self._source = source
+        self._set_source(source)
 
     def set_constant_input(self, value: Vector) -> None:
         """Hold the physical input at ``value`` (chip axes, SI units, field in gauss)."""
         vec = tuple(float(v) for v in value)
         if len(vec) != 3:
             raise ConfigError("value", value, "three components (x, y, z)")
-        self._source = lambda _t, v=vec: v
+        self._set_source(lambda _t, v=vec: v)
+
+    def _set_source(self, source: InputSource) -> None:
+        """Connect ``source``. Samples are evaluated with ``self._input.at``: for a world input
+        the function the world keeps made for itself as it is now (it makes it again when it
+        changes, so read ``at`` where the sampling starts, never keep it across a callback),
+        for any other source the source itself."""
+        self._source = source
+        self._input = source if isinstance(source, WorldInput) else _Fixed(source)
 
     def physical_input(self, t_ns: int) -> Vector:
         return self._source(t_ns)
@@ -270,6 +279,15 @@ class SensorChip(RegisterChip):
 
 def _zero(_t: int) -> Vector:
     return (0.0, 0.0, 0.0)
+
+
+class _Fixed:
+    """A source that is its own sampling function (``at``)."""
+
+    __slots__ = ("at",)
+
+    def __init__(self, source: InputSource) -> None:
+        self.at = source
 
 
 class I2CRegisterPort:

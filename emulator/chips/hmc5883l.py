@@ -420,7 +420,7 @@ class HMC5883L(SensorChip):
             return
         cra = values[ds.CRA]
         normals = self.noise.next3() if self.errors.noisy else (0.0, 0.0, 0.0)
-        x, y, z = convert(self._source(t_ns), gain_code, (cra >> 5) & 3, cra & 3, self.errors,
+        x, y, z = convert(self._input.at(t_ns), gain_code, (cra >> 5) & 3, cra & 3, self.errors,
                           self.temperature_c, normals)
         self._pending = bytes((x >> 8 & 0xFF, x & 0xFF, z >> 8 & 0xFF, z & 0xFF,
                                y >> 8 & 0xFF, y & 0xFF))

@@ -687,7 +687,7 @@ class L3G4200D(SensorChip):
         if k_to < k_from:
             return
         origin, period = self._origin_ns, self._period_ns
-        source = self._source
+        source = self._input.at
         noise3 = self.noise.next3
         gx, gy, gz = self._gain
         bx, by, bz = self._bias
