@@ -139,7 +139,11 @@ def _euler_functions(pitch: AngleFn, roll: AngleFn, yaw: AngleFn,
             yd = yaw_ * _cos(yw * t + yp)
         else:
             yd = 0.0
-        return body_rate_from_euler(p, r, pd, rd, yd)
+        # body_rate_from_euler(p, r, pd, rd, yd), written out
+        cp, sp = _cos(p), _sin(p)
+        cr, sr = _cos(r), _sin(r)
+        vz = cp * yd
+        return (cr * pd - sr * vz, sp * yd + rd, sr * pd + cr * vz)
 
     def attitude_and_accel_at(t: float) -> tuple[rot.Quaternion, Vector]:
         if p_call is not None:

@@ -621,28 +621,23 @@ class L3G4200D(SensorChip):
         return boot if boot is not None and boot < due else due
 
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
-        self._produce(t1_ns)
-        self._quiet_until_ns = self._next_due_ns()
-
-    def _produce(self, t1_ns: int) -> None:
-        """Finish the boot and make the samples due by ``t1_ns``."""
+        """Finish the boot and make the samples due by ``t1_ns``; quiet until what comes next."""
         if self._boot_end_ns is not None and t1_ns >= self._boot_end_ns:
             self._finish_boot()
-        if not self._producing:
-            return
-        k1 = (t1_ns - self._origin_ns) // self._period_ns
-        k0 = self._k
-        if k1 <= k0:
-            return
-        self._k = k1
-        if self._temperature_c != self._gain_temp:
-            self._update_gains()
-        start = k0 + 1
-        if k1 - k0 > self._settle + FIFO_DEPTH + 2 and not self._int1.enabled:
-            start = self._skip_unobservable(k0, k1)
-        self._run(start, k1)
-        if self._pins:
-            self._pins_changed()
+        if self._producing:
+            k1 = (t1_ns - self._origin_ns) // self._period_ns
+            k0 = self._k
+            if k1 > k0:
+                self._k = k1
+                if self._temperature_c != self._gain_temp:
+                    self._update_gains()
+                start = k0 + 1
+                if k1 - k0 > self._settle + FIFO_DEPTH + 2 and not self._int1.enabled:
+                    start = self._skip_unobservable(k0, k1)
+                self._run(start, k1)
+                if self._pins:
+                    self._pins_changed()
+        self._quiet_until_ns = self._next_due_ns()
 
     def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
         """No sample in (t0, t1]: the sample index moves on, outputs and flags stay."""
