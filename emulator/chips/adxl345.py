@@ -436,7 +436,9 @@ class ADXL345(SensorChip):
         noise = self.noise
         if not self.ideal:
             noise.skip3(k - 1)
-        level = self._self_test_level = self._self_test_level_after(k)
+        level = self._self_test_level
+        if level or self.regs.values[DATA_FORMAT] & SELF_TEST:  # else it stays 0
+            level = self._self_test_level = self._self_test_level_after(k)
         data = self._encode(*self._counts(t, level, noise, sigma))
         if not asleep:
             self._lost = self._lost or self._ready or k > 1

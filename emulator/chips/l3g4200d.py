@@ -695,9 +695,9 @@ class L3G4200D(SensorChip):
         k_ready = self._k_ready
         deliver = self._deliver
         # bypass without INT1 events: each sample replaces the one before it in the OUT
-        # registers, so only the newest is delivered; those before it leave their flags
+        # registers, so only the newest is delivered (after the loop); those before it leave
+        # their flags
         newest_only = not int_on and self._fifo.behaviour == FM_BYPASS
-        produced = 0
         px = py = pz = 0.0
         for k in range(k_from, k_to + 1):
             w = source(origin + k * period)
@@ -727,7 +727,7 @@ class L3G4200D(SensorChip):
                     m2x += a2 * (l1x - m2x)
                     m2y += a2 * (l1y - m2y)
                     m2z += a2 * (l1z - m2z)
-            if k < k_ready:
+            if newest_only or k < k_ready:
                 continue
             if out_sel == 0:
                 ox, oy, oz = l1x, l1y, l1z
@@ -736,10 +736,7 @@ class L3G4200D(SensorChip):
             else:
                 ox, oy, oz = m2x, m2y, m2z
             if not int_on:
-                if newest_only:
-                    produced += 1
-                else:
-                    deliver(ox, oy, oz)
+                deliver(ox, oy, oz)
                 continue
             if int_sel == 0:
                 ix, iy, iz = l1x, l1y, l1z
@@ -749,7 +746,14 @@ class L3G4200D(SensorChip):
                 ix, iy, iz = m2x, m2y, m2z
             if deliver(ox, oy, oz, ix, iy, iz):
                 hx, hy, hz = l1x, l1y, l1z  # HPM = 11: an INT1 event resets the HPF
-        if produced:
+        produced = k_to + 1 - max(k_from, k_ready)  # the samples past the turn-on
+        if newest_only and produced > 0:
+            if out_sel == 0:
+                ox, oy, oz = l1x, l1y, l1z
+            elif out_sel == 1:
+                ox, oy, oz = px, py, pz
+            else:
+                ox, oy, oz = m2x, m2y, m2z
             if produced > 1:
                 self._flag_replaced()
             deliver(ox, oy, oz)
@@ -771,9 +775,10 @@ class L3G4200D(SensorChip):
         self._da |= axes
         self._zyxda = True
 
-    def _deliver(self, ox: float, oy: float, oz: float, ix: float = 0.0, iy: float = 0.0,
-                 iz: float = 0.0) -> bool:
-        """One output sample (dps): registers, STATUS, FIFO, INT1. True: reset the HPF."""
+    def _deliver(self, ox: float, oy: float, oz: float, ix: float | None = None,
+                 iy: float = 0.0, iz: float = 0.0) -> bool:
+        """One output sample (dps): registers, STATUS, FIFO, and with INT1 events enabled
+        (``ix`` given) INT1's sample. True: reset the HPF."""
         inv = self._inv_sens
         vx, vy, vz = round(ox * inv), round(oy * inv), round(oz * inv)
         vx = 32767 if vx > 32767 else -32768 if vx < -32768 else vx
@@ -809,9 +814,9 @@ class L3G4200D(SensorChip):
             head = fifo.entries[0] if fifo.entries else None
             if fifo.push((new[0], new[1], new[2])) and fifo.entries[0] is not head:
                 self._refresh_out()  # first entry of an empty FIFO, or stream dropped the oldest
-        int1 = self._int1
-        if not int1.enabled:
+        if ix is None:  # no INT1 event enabled
             return False
+        int1 = self._int1
         # the event generator sees the same sample; a FIFO mode switch applies from the next one
         if not int1.update(round(ix * inv), round(iy * inv), round(iz * inv)):
             return False
