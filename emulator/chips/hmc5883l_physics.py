@@ -93,28 +93,33 @@ def convert(field: Vector, gain_code: int, averaging_code: int, bias_mode: int,
     """
     c = errors.cross_axis
     bx, by, bz = field
-    sensed = (bx + c[0][1] * by + c[0][2] * bz,
-              by + c[1][0] * bx + c[1][2] * bz,
-              bz + c[2][0] * bx + c[2][1] * by)
+    sx = bx + c[0][1] * by + c[0][2] * bz
+    sy = by + c[1][0] * bx + c[1][2] * bz
+    sz = bz + c[2][0] * bx + c[2][1] * by
     nominal = ds.GAINS_LSB_PER_GAUSS[gain_code]
     thermal = 1.0 + errors.tempco_per_c * (temperature_c - ds.REFERENCE_TEMPERATURE_C)
     sigma_gauss = ds.NOISE_MILLIGAUSS[averaging_code][gain_code] * 1e-3 if errors.noisy else 0.0
+    # per axis, written out: the field with the odd nonlinearity and the offset, the gain at
+    # the temperature, the noise in counts
+    kx, ky, kz = errors.cubic_per_gauss2
+    ox, oy, oz = errors.offset_gauss
+    ex, ey, ez = errors.sensitivity_error
+    nx, ny, nz = normals
+    scale = nominal * thermal
+    fx, gx = sx + kx * sx * sx * sx + ox, scale * (1.0 + ex)
+    fy, gy = sy + ky * sy * sy * sy + oy, scale * (1.0 + ey)
+    fz, gz = sz + kz * sz * sz * sz + oz, scale * (1.0 + ez)
+    noise = (sigma_gauss * gx * nx, sigma_gauss * gy * ny, sigma_gauss * gz * nz)
+    if bias_mode not in (ds.MS_POSITIVE_BIAS, ds.MS_NEGATIVE_BIAS):
+        return _code(fx * gx + noise[0]), _code(fy * gy + noise[1]), _code(fz * gz + noise[2])
     sign = 1.0 if bias_mode == ds.MS_POSITIVE_BIAS else -1.0
-    biased = bias_mode in (ds.MS_POSITIVE_BIAS, ds.MS_NEGATIVE_BIAS)
     out = [0, 0, 0]
-    for i in range(3):
-        b = sensed[i]
-        b = b + errors.cubic_per_gauss2[i] * b * b * b + errors.offset_gauss[i]
-        gain = nominal * thermal * (1.0 + errors.sensitivity_error[i])
-        noise = sigma_gauss * gain * normals[i]
-        if biased:
-            strap = sign * ds.SELF_TEST_FIELD_GAUSS[i]
-            external = _code(b * gain)
-            total = _code((b + strap) * gain)
-            if external == ds.OVERFLOW_CODE or total == ds.OVERFLOW_CODE:
-                out[i] = ds.OVERFLOW_CODE
-            else:
-                out[i] = _code(strap * gain + noise)
+    for i, (b, gain) in enumerate(((fx, gx), (fy, gy), (fz, gz))):
+        strap = sign * ds.SELF_TEST_FIELD_GAUSS[i]
+        external = _code(b * gain)
+        total = _code((b + strap) * gain)
+        if external == ds.OVERFLOW_CODE or total == ds.OVERFLOW_CODE:
+            out[i] = ds.OVERFLOW_CODE
         else:
-            out[i] = _code(b * gain + noise)
+            out[i] = _code(strap * gain + noise[i])
     return out[0], out[1], out[2]
