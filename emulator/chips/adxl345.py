@@ -365,13 +365,15 @@ class ADXL345(SensorChip):
             if nxt is None:
                 break
             tick = self._next_tick_ns
-            if tick is None and not self._needs_each_sample():
-                if nxt + self._period_ns > t1_ns:
-                    self._output_sample(nxt)
-                    self._refresh_status()
-                else:
-                    self._batch((t1_ns - nxt) // self._period_ns + 1)
-                break
+            if tick is None:
+                asleep = self._asleep()
+                if not self._needs_each_sample(asleep):
+                    if nxt + self._period_ns > t1_ns:
+                        self._output_sample(nxt)
+                        self._refresh_status()
+                    else:
+                        self._batch((t1_ns - nxt) // self._period_ns + 1, asleep)
+                    break
             t = nxt if tick is None or nxt < tick else tick
             if t > t1_ns:
                 break
@@ -393,23 +395,24 @@ class ADXL345(SensorChip):
             self._next_tick_ns = tick + ((t1_ns - tick) // TICK_NS + 1) * TICK_NS
         self._schedule_wake()
 
-    def _needs_each_sample(self) -> bool:
-        """Whether every output sample must be evaluated (else a span is taken at once)."""
+    def _needs_each_sample(self, asleep: bool) -> bool:
+        """Whether every output sample must be evaluated (else a span is taken at once);
+        ``asleep``: what :meth:`_asleep` says now."""
         detector = self._detector
-        if self._asleep():
+        if asleep:
             return detector.looks_for_activity
         if detector.looks_for_inactivity:
             return True
         fifo = self.fifo
         return fifo.mode == TRIGGER and not fifo.triggered and bool(self._trigger_sources())
 
-    def _batch(self, k: int) -> None:
-        """``k`` output samples with nothing to decide between them (section 5.2 semantics)."""
+    def _batch(self, k: int, asleep: bool) -> None:
+        """``k`` output samples with nothing to decide between them (section 5.2 semantics);
+        ``asleep``: what :meth:`_asleep` says now."""
         period = self._period_ns
         first_t = self._next_sample_ns
         self._next_sample_ns = first_t + k * period
         fifo = self.fifo
-        asleep = self._asleep()
         sigma = SLEEP_NOISE if asleep else self._sigma_output
         noise = self.noise
         if asleep or fifo.mode == BYPASS:
