@@ -368,11 +368,14 @@ class ADXL345(SensorChip):
             if tick is None:
                 asleep = self._asleep()
                 if not self._needs_each_sample(asleep):
-                    if nxt + self._period_ns > t1_ns:
+                    period = self._period_ns
+                    if nxt + period > t1_ns:
                         self._output_sample(nxt)
                         self._refresh_status()
+                    elif asleep or self.fifo.mode == BYPASS:
+                        self._newest_of_batch((t1_ns - nxt) // period + 1, asleep)
                     else:
-                        self._batch((t1_ns - nxt) // self._period_ns + 1, asleep)
+                        self._batch((t1_ns - nxt) // period + 1)
                     break
             t = nxt if tick is None or nxt < tick else tick
             if t > t1_ns:
@@ -406,18 +409,15 @@ class ADXL345(SensorChip):
         fifo = self.fifo
         return fifo.mode == TRIGGER and not fifo.triggered and bool(self._trigger_sources())
 
-    def _batch(self, k: int, asleep: bool) -> None:
-        """``k`` output samples with nothing to decide between them (section 5.2 semantics);
-        ``asleep``: what :meth:`_asleep` says now."""
+    def _batch(self, k: int) -> None:
+        """``k`` output samples into the FIFO (awake, a FIFO mode) with nothing to decide
+        between them (section 5.2 semantics)."""
         period = self._period_ns
         first_t = self._next_sample_ns
         self._next_sample_ns = first_t + k * period
         fifo = self.fifo
-        sigma = SLEEP_NOISE if asleep else self._sigma_output
+        sigma = self._sigma_output
         noise = self.noise
-        if asleep or fifo.mode == BYPASS:
-            self._newest_of_batch(k, first_t + (k - 1) * period, asleep, sigma)
-            return
         stored = fifo.stored_indices(k)
         if not self.ideal:
             noise.skip3(stored.start)
@@ -433,9 +433,14 @@ class ADXL345(SensorChip):
             self._show(head)
         self._refresh_status()
 
-    def _newest_of_batch(self, k: int, t: int, asleep: bool, sigma: tuple[float, float]) -> None:
-        """Sleep or bypass: of ``k`` samples only the newest (at ``t``) stays in the data
+    def _newest_of_batch(self, k: int, asleep: bool) -> None:
+        """``k`` output samples asleep (``asleep``: what :meth:`_asleep` says now) or in
+        bypass, with nothing to decide between them: only the newest stays in the data
         registers, so only it is built; the others' noise is skipped, in stream order."""
+        period = self._period_ns
+        t = self._next_sample_ns + (k - 1) * period
+        self._next_sample_ns = t + period
+        sigma = SLEEP_NOISE if asleep else self._sigma_output
         noise = self.noise
         if not self.ideal:
             noise.skip3(k - 1)
