@@ -304,14 +304,14 @@ class ADXL345(SensorChip):
                       for i in range(3))
         s0, s1, s2 = (sens[i] * e.self_test_g[i] / SELF_TEST_SETTLE_SAMPLES for i in range(3))
         o0, o1, o2 = self._ofs
-        source = self._source
+        world_input = self._input
         noisy = not self.ideal
         floor = math.floor
         lo, hi = NATIVE_MIN, NATIVE_MAX
 
         def counts(t_ns: int, self_test_level: int, noise: NoiseStream,
                    sigma: tuple[float, float]) -> Counts:
-            fx, fy, fz = source(t_ns)
+            fx, fy, fz = world_input.at(t_ns)
             x = m0 * fx + m1 * fy + m2 * fz + b0
             y = m3 * fx + m4 * fy + m5 * fz + b1
             z = m6 * fx + m7 * fy + m8 * fz + b2
@@ -365,13 +365,18 @@ class ADXL345(SensorChip):
             if nxt is None:
                 break
             tick = self._next_tick_ns
-            if tick is None and not self._needs_each_sample():
-                if nxt + self._period_ns > t1_ns:
-                    self._output_sample(nxt)
-                    self._refresh_status()
-                else:
-                    self._batch((t1_ns - nxt) // self._period_ns + 1)
-                break
+            if tick is None:
+                asleep = self._asleep()
+                if not self._needs_each_sample(asleep):
+                    period = self._period_ns
+                    if nxt + period > t1_ns:
+                        self._output_sample(nxt)
+                        self._refresh_status()
+                    elif asleep or self.fifo.mode == BYPASS:
+                        self._newest_of_batch((t1_ns - nxt) // period + 1, asleep)
+                    else:
+                        self._batch((t1_ns - nxt) // period + 1)
+                    break
             t = nxt if tick is None or nxt < tick else tick
             if t > t1_ns:
                 break
@@ -393,10 +398,11 @@ class ADXL345(SensorChip):
             self._next_tick_ns = tick + ((t1_ns - tick) // TICK_NS + 1) * TICK_NS
         self._schedule_wake()
 
-    def _needs_each_sample(self) -> bool:
-        """Whether every output sample must be evaluated (else a span is taken at once)."""
+    def _needs_each_sample(self, asleep: bool) -> bool:
+        """Whether every output sample must be evaluated (else a span is taken at once);
+        ``asleep``: what :meth:`_asleep` says now."""
         detector = self._detector
-        if self._asleep():
+        if asleep:
             return detector.looks_for_activity
         if detector.looks_for_inactivity:
             return True
@@ -404,17 +410,14 @@ class ADXL345(SensorChip):
         return fifo.mode == TRIGGER and not fifo.triggered and bool(self._trigger_sources())
 
     def _batch(self, k: int) -> None:
-        """``k`` output samples with nothing to decide between them (section 5.2 semantics)."""
+        """``k`` output samples into the FIFO (awake, a FIFO mode) with nothing to decide
+        between them (section 5.2 semantics)."""
         period = self._period_ns
         first_t = self._next_sample_ns
         self._next_sample_ns = first_t + k * period
         fifo = self.fifo
-        asleep = self._asleep()
-        sigma = SLEEP_NOISE if asleep else self._sigma_output
+        sigma = self._sigma_output
         noise = self.noise
-        if asleep or fifo.mode == BYPASS:
-            self._newest_of_batch(k, first_t + (k - 1) * period, asleep, sigma)
-            return
         stored = fifo.stored_indices(k)
         if not self.ideal:
             noise.skip3(stored.start)
@@ -430,13 +433,20 @@ class ADXL345(SensorChip):
             self._show(head)
         self._refresh_status()
 
-    def _newest_of_batch(self, k: int, t: int, asleep: bool, sigma: tuple[float, float]) -> None:
-        """Sleep or bypass: of ``k`` samples only the newest (at ``t``) stays in the data
+    def _newest_of_batch(self, k: int, asleep: bool) -> None:
+        """``k`` output samples asleep (``asleep``: what :meth:`_asleep` says now) or in
+        bypass, with nothing to decide between them: only the newest stays in the data
         registers, so only it is built; the others' noise is skipped, in stream order."""
+        period = self._period_ns
+        t = self._next_sample_ns + (k - 1) * period
+        self._next_sample_ns = t + period
+        sigma = SLEEP_NOISE if asleep else self._sigma_output
         noise = self.noise
         if not self.ideal:
             noise.skip3(k - 1)
-        level = self._self_test_level = self._self_test_level_after(k)
+        level = self._self_test_level
+        if level or self.regs.values[DATA_FORMAT] & SELF_TEST:  # else it stays 0
+            level = self._self_test_level = self._self_test_level_after(k)
         data = self._encode(*self._counts(t, level, noise, sigma))
         if not asleep:
             self._lost = self._lost or self._ready or k > 1

@@ -631,28 +631,23 @@ class L3G4200D(SensorChip):
         return boot if boot is not None and boot < due else due
 
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
-        self._produce(t1_ns)
-        self._quiet_until_ns = self._next_due_ns()
-
-    def _produce(self, t1_ns: int) -> None:
-        """Finish the boot and make the samples due by ``t1_ns``."""
+        """Finish the boot and make the samples due by ``t1_ns``; quiet until what comes next."""
         if self._boot_end_ns is not None and t1_ns >= self._boot_end_ns:
             self._finish_boot()
-        if not self._producing:
-            return
-        k1 = (t1_ns - self._origin_ns) // self._period_ns
-        k0 = self._k
-        if k1 <= k0:
-            return
-        self._k = k1
-        if self._temperature_c != self._gain_temp:
-            self._update_gains()
-        start = k0 + 1
-        if k1 - k0 > self._settle + FIFO_DEPTH + 2 and not self._int1.enabled:
-            start = self._skip_unobservable(k0, k1)
-        self._run(start, k1)
-        if self._pins:
-            self._pins_changed()
+        if self._producing:
+            k1 = (t1_ns - self._origin_ns) // self._period_ns
+            k0 = self._k
+            if k1 > k0:
+                self._k = k1
+                if self._temperature_c != self._gain_temp:
+                    self._update_gains()
+                start = k0 + 1
+                if k1 - k0 > self._settle + FIFO_DEPTH + 2 and not self._int1.enabled:
+                    start = self._skip_unobservable(k0, k1)
+                self._run(start, k1)
+                if self._pins:
+                    self._pins_changed()
+        self._quiet_until_ns = self._next_due_ns()
 
     def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
         """No sample in (t0, t1]: the sample index moves on, outputs and flags stay."""
@@ -697,7 +692,7 @@ class L3G4200D(SensorChip):
         if k_to < k_from:
             return
         origin, period = self._origin_ns, self._period_ns
-        source = self._source
+        source = self._input.at
         noise3 = self.noise.next3
         gx, gy, gz = self._gain
         bx, by, bz = self._bias
@@ -710,9 +705,9 @@ class L3G4200D(SensorChip):
         k_ready = self._k_ready
         deliver = self._deliver
         # bypass without INT1 events: each sample replaces the one before it in the OUT
-        # registers, so only the newest is delivered; those before it leave their flags
+        # registers, so only the newest is delivered (after the loop); those before it leave
+        # their flags
         newest_only = not int_on and self._fifo.behaviour == FM_BYPASS
-        produced = 0
         px = py = pz = 0.0
         for k in range(k_from, k_to + 1):
             w = source(origin + k * period)
@@ -742,7 +737,7 @@ class L3G4200D(SensorChip):
                     m2x += a2 * (l1x - m2x)
                     m2y += a2 * (l1y - m2y)
                     m2z += a2 * (l1z - m2z)
-            if k < k_ready:
+            if newest_only or k < k_ready:
                 continue
             if out_sel == 0:
                 ox, oy, oz = l1x, l1y, l1z
@@ -751,10 +746,7 @@ class L3G4200D(SensorChip):
             else:
                 ox, oy, oz = m2x, m2y, m2z
             if not int_on:
-                if newest_only:
-                    produced += 1
-                else:
-                    deliver(ox, oy, oz)
+                deliver(ox, oy, oz)
                 continue
             if int_sel == 0:
                 ix, iy, iz = l1x, l1y, l1z
@@ -764,7 +756,14 @@ class L3G4200D(SensorChip):
                 ix, iy, iz = m2x, m2y, m2z
             if deliver(ox, oy, oz, ix, iy, iz):
                 hx, hy, hz = l1x, l1y, l1z  # HPM = 11: an INT1 event resets the HPF
-        if produced:
+        produced = k_to + 1 - max(k_from, k_ready)  # the samples past the turn-on
+        if newest_only and produced > 0:
+            if out_sel == 0:
+                ox, oy, oz = l1x, l1y, l1z
+            elif out_sel == 1:
+                ox, oy, oz = px, py, pz
+            else:
+                ox, oy, oz = m2x, m2y, m2z
             if produced > 1:
                 self._flag_replaced()
             deliver(ox, oy, oz)
@@ -786,9 +785,10 @@ class L3G4200D(SensorChip):
         self._da |= axes
         self._zyxda = True
 
-    def _deliver(self, ox: float, oy: float, oz: float, ix: float = 0.0, iy: float = 0.0,
-                 iz: float = 0.0) -> bool:
-        """One output sample (dps): registers, STATUS, FIFO, INT1. True: reset the HPF."""
+    def _deliver(self, ox: float, oy: float, oz: float, ix: float | None = None,
+                 iy: float = 0.0, iz: float = 0.0) -> bool:
+        """One output sample (dps): registers, STATUS, FIFO, and with INT1 events enabled
+        (``ix`` given) INT1's sample. True: reset the HPF."""
         inv = self._inv_sens
         vx, vy, vz = round(ox * inv), round(oy * inv), round(oz * inv)
         vx = 32767 if vx > 32767 else -32768 if vx < -32768 else vx
@@ -824,9 +824,9 @@ class L3G4200D(SensorChip):
             head = fifo.entries[0] if fifo.entries else None
             if fifo.push((new[0], new[1], new[2])) and fifo.entries[0] is not head:
                 self._refresh_out()  # first entry of an empty FIFO, or stream dropped the oldest
-        int1 = self._int1
-        if not int1.enabled:
+        if ix is None:  # no INT1 event enabled
             return False
+        int1 = self._int1
         # the event generator sees the same sample; a FIFO mode switch applies from the next one
         if not int1.update(round(ix * inv), round(iy * inv), round(iz * inv)):
             return False
