@@ -147,6 +147,7 @@ class ADXL345(SensorChip):
     ADDRESS_ALT_HIGH = 0x1D
     SPI_MODE = 3
     PINS = ("INT1", "INT2")
+    ack_holds_through_reads = True  # only faults' clock events change it
 
     def __init__(self, clock: VirtualClock, *, rng: np.random.Generator | None = None,
                  name: str | None = None, misuse: MisuseLog | None = None, ideal: bool = False,
@@ -660,6 +661,34 @@ class ADXL345(SensorChip):
                 self._data_read_done()
             return ONE_BYTE[value], addr + 1 if increment else addr
         return super().read_single(addr, increment)
+
+    def read_singles(self, registers: tuple[tuple[int, bool], ...], clock: VirtualClock,
+                     start_ns: int, instants: tuple[tuple[int, int], ...], horizon_ns: int
+                     ) -> tuple[bytes, int]:
+        """The run of :meth:`read_single` calls, its data register reads in line (the same
+        steps as :meth:`read_single` takes for them)."""
+        out = bytearray()
+        fifo = self.fifo
+        after = 0
+        for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
+            now = clock.now_ns = start_ns + read_ns
+            if DATAX0 <= register <= DATAZ1:
+                if now < self._quiet_until_ns and self.time_filter is None:
+                    self._synced_ns = now  # what sync does for a span that changes nothing
+                else:
+                    self.sync()
+                out.append(self._data[register - DATAX0])
+                if fifo.mode == BYPASS and not (self._ready or self._lost):
+                    self._data_touched = False  # what _data_read_done does with nothing to clear
+                else:
+                    self._data_read_done()
+                after = register + 1 if increment else register
+            else:
+                byte, after = self.read_single(register, increment)
+                out += byte
+            if clock.horizon_ns <= horizon_ns:
+                break
+        return bytes(out), after
 
     def _data_read_done(self) -> None:
         """End of a data read: pop one FIFO entry, or clear bypass DATA_READY (section 5.3)."""

@@ -129,6 +129,11 @@ class RegisterChip:
     part: ClassVar[str] = "chip"
     output_registers: ClassVar[tuple[int, ...]] = ()  # the measurement's data registers
     identity_registers: ClassVar[tuple[int, ...]] = ()  # the fixed ID the firmware checks
+    # True for a chip whose ACK only a clock event or a register write can turn into a NACK
+    # (no register read does): once it ACKs the first address of a run of reads with no event
+    # due inside, it ACKs every one, and the IIC port asks it once per run
+    # (I2CRegisterPort.i2c_read_registers_singly). False: asked at every address.
+    ack_holds_through_reads: ClassVar[bool] = False
 
     def __init__(self, clock: VirtualClock, *, name: str | None = None,
                  misuse: MisuseLog | None = None) -> None:
@@ -201,6 +206,25 @@ class RegisterChip:
         data = self.read_block(addr, 1, increment)
         self.end_access()
         return data
+
+    def read_singles(self, registers: tuple[tuple[int, bool], ...], clock: VirtualClock,
+                     start_ns: int, instants: tuple[tuple[int, int], ...], horizon_ns: int
+                     ) -> tuple[bytes, int]:
+        """A run of :meth:`read_single` calls, one per (register, auto-increment) of
+        ``registers``, read ``i`` at ``start_ns + instants[i][1]`` (the chip sets the clock
+        there first). Stops after a read that scheduled a clock event before ``horizon_ns``.
+        Returns the bytes read and the pointer after the last read. Chips override it to take
+        their data registers in line; any other register goes through :meth:`read_single`."""
+        out = bytearray()
+        read_single = self.read_single
+        after = 0
+        for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
+            clock.now_ns = start_ns + read_ns
+            byte, after = read_single(register, increment)
+            out += byte
+            if clock.horizon_ns <= horizon_ns:
+                break
+        return bytes(out), after
 
     def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
         """Write ``data`` from ``addr`` on; return the bytes ACKed and the pointer afterwards."""
@@ -307,7 +331,8 @@ class I2CRegisterPort:
     so the port decodes every byte value once, here.
     """
 
-    __slots__ = ("_expect_pointer", "_subaddresses", "address", "chip", "increment", "pointer")
+    __slots__ = ("_decoded_runs", "_expect_pointer", "_subaddresses", "address", "chip",
+                 "increment", "pointer")
 
     def __init__(self, chip: RegisterChip, address: int) -> None:
         self.chip = chip
@@ -316,6 +341,7 @@ class I2CRegisterPort:
         self.increment = True
         self._expect_pointer = False
         self._subaddresses = tuple(chip.i2c_subaddress(byte) for byte in range(256))
+        self._decoded_runs: dict[bytes, tuple[tuple[int, bool], ...]] = {}
 
     def i2c_start(self, read: bool) -> bool:
         if not self.chip.i2c_acknowledges():
@@ -370,7 +396,42 @@ class I2CRegisterPort:
         """:meth:`i2c_read_register` of one byte for each pointer, at the given instants
         (:class:`~emulator.i2c.RegisterReadTarget`): stops at a NACKed address, or after a
         read that scheduled a clock event before ``horizon_ns``. The port's state is set once,
-        at the end: nothing reads it between the transactions of the run."""
+        at the end: nothing reads it between the transactions of the run.
+
+        A chip whose ACK holds through reads (``ack_holds_through_reads``) is asked once, at
+        the first address: with no event due inside the run and only reads in it, it gives
+        every later address the same answer. It then takes the reads in one call
+        (:meth:`RegisterChip.read_singles`)."""
+        chip = self.chip
+        if not chip.ack_holds_through_reads:
+            return self._read_each_single(pointers, clock, start_ns, instants, horizon_ns)
+        clock.now_ns = start_ns + instants[0][0]
+        if not chip.i2c_acknowledges():
+            return b"", True
+        registers = self._decoded_runs.get(pointers)
+        if registers is None:
+            registers = self._decode_run(pointers)
+        data, register_after = chip.read_singles(registers, clock, start_ns, instants,
+                                                 horizon_ns)
+        self._expect_pointer = False
+        self.increment = registers[len(data) - 1][1]
+        self.pointer = register_after
+        return data, False
+
+    def _decode_run(self, pointers: bytes) -> tuple[tuple[int, bool], ...]:
+        """The (register, auto-increment) of each pointer byte, kept per run of pointers (a
+        function of the bytes alone: it never goes stale; a few kinds of run are made, the
+        store is emptied should many different ones come)."""
+        if len(self._decoded_runs) >= 64:
+            self._decoded_runs.clear()
+        subaddresses = self._subaddresses
+        registers = self._decoded_runs[pointers] = tuple(subaddresses[p] for p in pointers)
+        return registers
+
+    def _read_each_single(self, pointers: bytes, clock: VirtualClock, start_ns: int,
+                          instants: tuple[tuple[int, int], ...], horizon_ns: int
+                          ) -> tuple[bytes, bool]:
+        """The run with the chip asked for its ACK at each address."""
         chip = self.chip
         acknowledges = chip.i2c_acknowledges
         read_single = chip.read_single

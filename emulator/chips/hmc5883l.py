@@ -69,6 +69,8 @@ class HMC5883L(SensorChip):
     identity_registers: ClassVar = (ds.IRA, ds.IRA + 1, ds.IRC)
     quantity: ClassVar[str] = "magnetic_field"
     ADDRESS: ClassVar[int] = ds.ADDRESS
+    # time alone turns the power-up NACK into an ACK, never back; reads leave it
+    ack_holds_through_reads: ClassVar[bool] = True
 
     def __init__(self, clock: VirtualClock, *, rng: np.random.Generator | None = None,
                  name: str | None = None, misuse: MisuseLog | None = None, ideal: bool = False,
@@ -256,6 +258,33 @@ class HMC5883L(SensorChip):
                 self.sync()
             return ONE_BYTE[self._read_data_byte(addr - ds.DATA_FIRST)], addr + 1
         return super().read_single(addr, increment)
+
+    def read_singles(self, registers: tuple[tuple[int, bool], ...], clock: VirtualClock,
+                     start_ns: int, instants: tuple[tuple[int, int], ...], horizon_ns: int
+                     ) -> tuple[bytes, int]:
+        """The run of :meth:`read_single` calls, its data register reads in line (the same
+        steps as :meth:`read_single` takes for them)."""
+        out = bytearray()
+        read_data = self._read_data_byte
+        after = 0
+        for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
+            now = clock.now_ns = start_ns + read_ns
+            if ds.DATA_FIRST <= register <= ds.DATA_LAST:
+                if now < self._quiet_until_ns and self.time_filter is None:
+                    self._synced_ns = now  # what sync does for a span that changes nothing
+                    pin = self._drdy
+                    if pin is not None and pin.has_listeners:
+                        self._arm_pin()
+                else:
+                    self.sync()
+                out.append(read_data(register - ds.DATA_FIRST))
+                after = register + 1
+            else:
+                byte, after = self.read_single(register, increment)
+                out += byte
+            if clock.horizon_ns <= horizon_ns:
+                break
+        return bytes(out), after
 
     def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
         self.sync()

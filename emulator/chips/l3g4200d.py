@@ -146,6 +146,7 @@ class L3G4200D(SensorChip):
     output_registers = tuple(range(OUT_X_L, OUT_Z_H + 1))
     identity_registers = (WHO_AM_I,)
     quantity: ClassVar[str] = "angular_rate"
+    ack_holds_through_reads: ClassVar[bool] = True  # only faults' clock events change it
 
     def __init__(self, clock: VirtualClock, *, rng: np.random.Generator | None = None,
                  name: str | None = None, misuse: MisuseLog | None = None, ideal: bool = False,
@@ -587,6 +588,30 @@ class L3G4200D(SensorChip):
             value = self._read_out_byte(addr)
             return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
         return super().read_single(addr, increment)
+
+    def read_singles(self, registers: tuple[tuple[int, bool], ...], clock: VirtualClock,
+                     start_ns: int, instants: tuple[tuple[int, int], ...], horizon_ns: int
+                     ) -> tuple[bytes, int]:
+        """The run of :meth:`read_single` calls, its OUT register reads in line (the same
+        steps as :meth:`read_single` takes for them)."""
+        out = bytearray()
+        read_out = self._read_out_byte
+        after = 0
+        for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
+            now = clock.now_ns = start_ns + read_ns
+            if OUT_X_L <= register <= OUT_Z_H:
+                if now < self._quiet_until_ns and self.time_filter is None:
+                    self._synced_ns = now  # what sync does for a span that changes nothing
+                else:
+                    self.sync()
+                out.append(read_out(register))
+                after = self.next_address(register, True) if increment else register
+            else:
+                byte, after = self.read_single(register, increment)
+                out += byte
+            if clock.horizon_ns <= horizon_ns:
+                break
+        return bytes(out), after
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything
