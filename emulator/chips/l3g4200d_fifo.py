@@ -32,14 +32,18 @@ WATERMARK_RULES = ("greater", "at_least")
 
 
 class GyroFifo:
-    """FIFO contents and mode; ``behaviour`` is what the FIFO does now (after any trigger)."""
+    """FIFO contents and mode; ``behaviour`` is what the FIFO does now (after any trigger), and
+    ``active`` whether the OUT registers read from the FIFO (any behaviour but bypass): both
+    set together, in :meth:`_set_behaviour`."""
 
-    __slots__ = ("at_least", "behaviour", "entries", "mode", "stopped", "triggered", "watermark")
+    __slots__ = ("active", "at_least", "behaviour", "entries", "mode", "stopped", "triggered",
+                 "watermark")
 
     def __init__(self, watermark_rule: str = "greater") -> None:
         self.entries: deque[Triple] = deque()
         self.mode = FM_BYPASS
         self.behaviour = FM_BYPASS
+        self.active = False
         self.triggered = False
         self.stopped = False
         self.watermark = 0
@@ -51,23 +55,22 @@ class GyroFifo:
             self.triggered = False
         self.mode = mode
         self.watermark = watermark
-        self.behaviour = self._behaviour()
+        self._set_behaviour()
         if self.behaviour == FM_BYPASS:
             self.entries.clear()  # section 6.1: bypass keeps the FIFO empty (the restart path)
             self.stopped = False
 
-    def _behaviour(self) -> int:
+    def _set_behaviour(self) -> None:
+        """``behaviour`` and ``active`` from the mode and the trigger."""
         mode = self.mode
         if mode == FM_STREAM_TO_FIFO:
-            return FM_FIFO if self.triggered else FM_STREAM
-        if mode == FM_BYPASS_TO_STREAM:
-            return FM_STREAM if self.triggered else FM_BYPASS
-        return mode
-
-    @property
-    def active(self) -> bool:
-        """True when the OUT registers read from the FIFO (any behaviour but bypass)."""
-        return self.behaviour != FM_BYPASS
+            behaviour = FM_FIFO if self.triggered else FM_STREAM
+        elif mode == FM_BYPASS_TO_STREAM:
+            behaviour = FM_STREAM if self.triggered else FM_BYPASS
+        else:
+            behaviour = mode
+        self.behaviour = behaviour
+        self.active = behaviour != FM_BYPASS
 
     @property
     def waits_for_trigger(self) -> bool:
@@ -77,7 +80,7 @@ class GyroFifo:
         """An INT1 event (IA rising): stream-to-FIFO becomes FIFO, bypass-to-stream stream."""
         if self.waits_for_trigger:
             self.triggered = True
-            self.behaviour = self._behaviour()
+            self._set_behaviour()
 
     def push(self, triple: Triple) -> bool:
         """Offer a new sample; return True when it was stored."""

@@ -24,10 +24,11 @@ class Int1Generator:
     """State of the event generator; :meth:`update` runs once per delivered sample."""
 
     __slots__ = ("_and", "_count", "_duration", "_flags", "_latched", "_lir", "_mask", "_release",
-                 "_thresholds", "_wait", "active")
+                 "_thresholds", "_wait", "active", "enabled")
 
     def __init__(self) -> None:
         self._mask = 0
+        self.enabled = False  # at least one event enabled (else nothing can happen): set with _mask
         self._and = False
         self._lir = False
         self._thresholds = (0, 0, 0)
@@ -49,6 +50,7 @@ class Int1Generator:
         if mask != self._mask:
             self.reset()
         self._mask = mask
+        self.enabled = mask != 0
         self._and = bool(cfg & AND_OR)
         lir = bool(cfg & LIR)
         if not lir:
@@ -57,11 +59,6 @@ class Int1Generator:
         self._thresholds = thresholds
         self._duration = duration_reg & 0x7F
         self._wait = bool(duration_reg & INT1_WAIT)
-
-    @property
-    def enabled(self) -> bool:
-        """True when at least one event is enabled (otherwise nothing can happen)."""
-        return self._mask != 0
 
     def update(self, x: int, y: int, z: int) -> bool:
         """One sample of the selected data in LSB; return True when the generator became active."""
