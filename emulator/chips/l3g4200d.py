@@ -228,7 +228,7 @@ class L3G4200D(SensorChip):
         self._pins: dict[str, Pin] = {}
         self._int1_pin: Pin | None = None  # the same pins, named
         self._drdy_pin: Pin | None = None
-        self._pin_active = {"INT1": False, "DRDY": False}
+        self._int1_active = False  # INT1's activity as last driven
         self._int1_level: int | None = None  # the levels last driven (None: not yet driven)
         self._drdy_level: int | None = None
         self._int1_hold = False
@@ -482,7 +482,7 @@ class L3G4200D(SensorChip):
     def on_read_int1_src(self) -> int:
         int1 = self._int1
         value = int1.read_source()
-        if value and self._pin_active["INT1"]:
+        if value and self._int1_active:
             self._int1_hold = True  # the pin is released only at the next sample (RIOT note)
         self._pins_changed()
         return value
@@ -890,21 +890,14 @@ class L3G4200D(SensorChip):
         the only driver of its outputs, so the line keeps that level meanwhile)."""
         if not self._pins:
             return
-        int1, drdy = self._int1_pin, self._drdy_pin
-        self._drive_pins(self.regs.values[CTRL_REG3], int1, drdy)
-        if (int1 is not None and int1.has_listeners) or (drdy is not None and drdy.has_listeners):
-            self._arm()
-
-    def _drive_pins(self, c3: int, int1: Pin | None, drdy: Pin | None) -> None:
-        """Set both pins' activity from the state and drive the levels that changed."""
+        c3 = self.regs.values[CTRL_REG3]
         if c3 & PIN_SOURCES:
             int1_active, drdy_active = self._pin_sources_active(c3)
         else:  # nothing routed to either pin: both inactive
             int1_active = drdy_active = False
-        pin_active = self._pin_active
-        pin_active["INT1"] = int1_active
-        pin_active["DRDY"] = drdy_active
+        self._int1_active = int1_active
         active_low = c3 & H_LACTIVE != 0
+        int1, drdy = self._int1_pin, self._drdy_pin
         if int1 is not None:
             level = 1 if int1_active != active_low else 0
             if level != self._int1_level:
@@ -915,6 +908,8 @@ class L3G4200D(SensorChip):
             if level != self._drdy_level:
                 self._drdy_level = level
                 drdy.drive(level)
+        if (int1 is not None and int1.has_listeners) or (drdy is not None and drdy.has_listeners):
+            self._arm()
 
     def _pin_sources_active(self, c3: int) -> tuple[bool, bool]:
         """Whether INT1 and DRDY/INT2 are active for the sources CTRL_REG3 routes to them."""
