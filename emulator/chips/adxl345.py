@@ -387,7 +387,10 @@ class ADXL345(SensorChip):
                 self._output_sample(t)
             self._refresh_status()
         self._schedule_wake()
-        self._quiet_until_ns = self._next_due_ns()
+        nxt = self._next_sample_ns  # _next_due_ns, in line
+        tick = self._next_tick_ns
+        self._quiet_until_ns = NEVER if nxt is None else \
+            tick if tick is not None and tick < nxt else nxt
 
     def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
         """No output sample and no undecimated tick in (t0, t1]; the grid moves on."""
@@ -452,7 +455,8 @@ class ADXL345(SensorChip):
         if not asleep:
             self._lost = self._lost or self._ready or k > 1
             self._ready = True
-        self._show(data)
+        self._data = data  # _show, in line
+        self.regs.values[DATAX0:DATAZ1 + 1] = data
         self._refresh_status()
 
     def _output_sample(self, t: int) -> None:
@@ -477,7 +481,8 @@ class ADXL345(SensorChip):
         if fifo.mode == BYPASS:
             self._lost = self._lost or self._ready
             self._ready = True
-            self._show(data)
+            self._data = data  # _show, in line
+            values[DATAX0:DATAZ1 + 1] = data
         else:
             fifo.push(data)
             head = fifo.entries[0]

@@ -649,14 +649,9 @@ class L3G4200D(SensorChip):
         return b"".join(chunks), OUT_X_L if rolling else FIFO_CTRL_REG
 
     # -- time -------------------------------------------------------------------------------------
-    def _next_due_ns(self) -> int:
-        """The end of boot or the next sample, whichever comes first (NEVER: neither)."""
-        due = self._origin_ns + (self._k + 1) * self._period_ns if self._producing else NEVER
-        boot = self._boot_end_ns
-        return boot if boot is not None and boot < due else due
-
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
-        """Finish the boot and make the samples due by ``t1_ns``; quiet until what comes next."""
+        """Finish the boot and make the samples due by ``t1_ns``; quiet until what comes next:
+        the end of boot or the next sample, whichever comes first (NEVER: neither)."""
         if self._boot_end_ns is not None and t1_ns >= self._boot_end_ns:
             self._finish_boot()
         if self._producing:
@@ -672,7 +667,9 @@ class L3G4200D(SensorChip):
                 self._run(start, k1)
                 if self._pins:
                     self._pins_changed()
-        self._quiet_until_ns = self._next_due_ns()
+        due = self._origin_ns + (self._k + 1) * self._period_ns if self._producing else NEVER
+        boot = self._boot_end_ns
+        self._quiet_until_ns = boot if boot is not None and boot < due else due
 
     def _drop_samples(self, t0_ns: int, t1_ns: int) -> None:
         """No sample in (t0, t1]: the sample index moves on, outputs and flags stay."""
