@@ -130,9 +130,10 @@ class RegisterChip:
     output_registers: ClassVar[tuple[int, ...]] = ()  # the measurement's data registers
     identity_registers: ClassVar[tuple[int, ...]] = ()  # the fixed ID the firmware checks
     # True for a chip whose ACK only a clock event or a register write can turn into a NACK
-    # (no register read does): once it ACKs the first address of a run of reads with no event
-    # due inside, it ACKs every one, and the IIC port asks it once per run
-    # (I2CRegisterPort.i2c_read_registers_singly). False: asked at every address.
+    # (no register read does, nor time): once it ACKs the first address of a run of reads with
+    # no event due inside, it ACKs every one, and the IIC port asks it once per run
+    # (I2CRegisterPort.i2c_read_registers_singly). False: asked at every address. (A pin edge
+    # listener called from inside a read must not change it either; none does.)
     ack_holds_through_reads: ClassVar[bool] = False
 
     def __init__(self, clock: VirtualClock, *, name: str | None = None,
