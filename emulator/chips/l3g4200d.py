@@ -516,8 +516,13 @@ class L3G4200D(SensorChip):
             if not self._da & self._axes:
                 pins_follow = self._zyxda  # the read clears ZYXDA
                 self._zyxda = self._zyxor = False
-            if self._bdu:
-                self._refresh_out()
+            if self._bdu:  # the released pair shows what _refresh_out gives it (the other
+                # unlocked pairs show it already: every change of what they show refreshes them)
+                fifo = self._fifo
+                if not fifo.active:
+                    self._out[axis] = self._new[axis]
+                elif fifo.entries:
+                    self._out[axis] = fifo.entries[0][axis]
         if addr == OUT_Z_H and self._fifo.active and self._fifo.pop():
             self._refresh_out()
             pins_follow = True
@@ -533,7 +538,12 @@ class L3G4200D(SensorChip):
     on_read_out_z_h = partialmethod(_read_out_byte, 0x2D)
 
     def _refresh_out(self) -> None:
-        """Unlocked pairs show the newest sample (bypass) or the FIFO's oldest entry."""
+        """Unlocked pairs show the newest sample (bypass) or the FIFO's oldest entry.
+
+        Called wherever what they show changes (a bypass sample writes the unlocked pairs
+        itself), so between calls every unlocked pair shows it, and a pair that BDU releases
+        is the only one :meth:`_read_out_byte` updates
+        (hil_tests/chips/test_l3g4200d_unlocked_pairs.py)."""
         fifo = self._fifo
         if fifo.active:
             if not fifo.entries:
