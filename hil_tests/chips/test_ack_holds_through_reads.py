@@ -64,3 +64,24 @@ def test_the_port_asks_a_chip_whose_ack_holds_once_per_run():
 
 def test_a_generic_register_chip_is_asked_at_every_address():
     assert RegisterChip.ack_holds_through_reads is False
+
+
+
+def test_the_ports_decoded_runs_stay_those_of_the_pointer_bytes():
+    """The port keeps each run's decoded pointers (a function of the bytes alone) and empties
+    the store when many kinds of run come: every run still reads what one read_single per
+    pointer gives, with L3G4200D sub-address bit 7 as the auto-increment flag (section 2.1)."""
+    clocks = VirtualClock(), VirtualClock()
+    run_chip, reference = (L3G4200D(c, rng=np.random.default_rng(1)) for c in clocks)
+    port = I2CRegisterPort(run_chip, run_chip.i2c_address)
+    instants = ((0, 50), (100, 150))
+    for first in range(0x0F, 0x39):
+        for auto in (0x00, 0x80):
+            pointers = bytes((auto | first, auto | (first + 1)))
+            data, nacked = port.i2c_read_registers_singly(pointers, clocks[0], 0, instants,
+                                                          10_000)
+            expected = b"".join(reference.read_single(p & 0x7F, bool(auto))[0] for p in pointers)
+            after = reference.next_address(first + 1, bool(auto))
+            assert (data, nacked, port.pointer, port.increment) == (expected, False, after,
+                                                                    bool(auto))
+    assert len(port._decoded_runs) <= 64
