@@ -266,10 +266,11 @@ class HMC5883L(SensorChip):
         steps as :meth:`read_single` takes for them)."""
         out = bytearray()
         read_data = self._read_data_byte
+        first, last = ds.DATA_FIRST, ds.DATA_LAST
         after = 0
         for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
             now = clock.now_ns = start_ns + read_ns
-            if ds.DATA_FIRST <= register <= ds.DATA_LAST:
+            if first <= register <= last:
                 if now < self._quiet_until_ns and self.time_filter is None:
                     self._synced_ns = now  # what sync does for a span that changes nothing
                     pin = self._drdy
@@ -277,7 +278,7 @@ class HMC5883L(SensorChip):
                         self._arm_pin()
                 else:
                     self.sync()
-                out.append(read_data(register - ds.DATA_FIRST))
+                out.append(read_data(register - first))
                 after = register + 1
             else:
                 byte, after = self.read_single(register, increment)
