@@ -401,10 +401,19 @@ class MCU:
     # -- HAL Delay and Clock --------------------------------------------------------------------
     def delay_us(self, us: float) -> None:
         """SysTick busy-wait: ``us`` microseconds plus the fixed cost of the call."""
-        if not isinstance(us, _REAL) or isinstance(us, bool) or not us >= 0:
+        kind = type(us)
+        # a plain float or int passes by its type alone (bool is neither); anything else is
+        # checked in full (a float subclass such as numpy.float64 passes there)
+        if not ((kind is float or kind is int) and us >= 0) and (
+                not isinstance(us, _REAL) or isinstance(us, bool) or not us >= 0):
             raise ConfigError("us", us, "a delay >= 0 microseconds")
         ns, self._carry_ps = divmod(self._carry_ps + round(us * 1e6) + self._delay_call_ps, 1000)
-        self.clock.advance(ns)
+        clock = self.clock
+        target = clock.now_ns + ns
+        if target < clock.horizon_ns:  # nothing falls due: advance's own first step
+            clock.now_ns = target
+        else:
+            clock.advance(ns)
 
     def delay_call_ps(self, us: float) -> int:
         """Duration of one ``delay_us(us)`` call in picoseconds (what the bus models sum)."""

@@ -4,10 +4,13 @@ or not one falls due before the end."""
 
 from __future__ import annotations
 
+import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from emulator.clock import VirtualClock
+from emulator.errors import ConfigError
 from emulator.mcu import MCU
 from emulator.opcount import OP_NAMES, OpCounts
 
@@ -38,3 +41,28 @@ def test_delays_and_routines_end_where_advance_ends(ops, events_at):
     due = [(t, t) for t in sorted(events_at) if t <= expected_ns] if ops else []
     assert fired == due
 
+
+
+@given(st.lists(st.one_of(st.floats(0, 50, allow_nan=False), st.integers(0, 50),
+                          st.floats(0, 50, allow_nan=False).map(np.float64)), max_size=20),
+       st.lists(st.integers(0, 400_000), max_size=4))
+def test_a_plain_number_and_a_float_subclass_delay_alike(delays, events_at):
+    """delay_us's check by type (float, int) and its full check (numpy floats) spend the same
+    time, and events fire on the way as advance fires them."""
+    clocks = VirtualClock(), VirtualClock()
+    mcus = [MCU(clock) for clock in clocks]
+    fired: list[list] = [[], []]
+    for clock, log in zip(clocks, fired, strict=True):
+        for t in events_at:
+            clock.schedule_at(t, lambda t=t, clock=clock, log=log: log.append((t, clock.now_ns)))
+    for us in delays:
+        mcus[0].delay_us(us)
+        mcus[1].delay_us(np.float64(us))
+        assert clocks[0].now_ns == clocks[1].now_ns
+    assert fired[0] == fired[1]
+
+
+@pytest.mark.parametrize("bad", [-1, -0.5, float("nan"), True, "3", None])
+def test_a_bad_delay_is_refused_by_name(bad):
+    with pytest.raises(ConfigError, match="us="):
+        MCU(VirtualClock()).delay_us(bad)
