@@ -31,7 +31,11 @@ NO_EVENT_NS = 1 << 63  # the horizon of a clock with nothing scheduled
 
 
 class Event:
-    """A scheduled callback; :meth:`cancel` removes it from the queue."""
+    """A scheduled callback; :meth:`cancel` removes it from the queue.
+
+    The queue's entry carries the callback and its arguments itself; the event is the handle
+    that cancels it (:meth:`VirtualClock.call_at` schedules without one).
+    """
 
     __slots__ = ("args", "callback", "cancelled", "time_ns")
 
@@ -55,7 +59,9 @@ class VirtualClock:
     def __init__(self, *, realtime: bool = False, realtime_factor: float = 1.0) -> None:
         self.now_ns = 0
         self.horizon_ns = NO_EVENT_NS
-        self._queue: list[tuple[int, int, Event]] = []
+        # (time, order, callback, args, the Event or None): ordered by time, then by order of
+        # scheduling (every order is different, so the rest is never compared)
+        self._queue: list[tuple[int, int, Callable[..., Any], tuple, Event | None]] = []
         self._order = itertools.count()
         self._realtime = False
         self._factor = 1.0
@@ -70,10 +76,18 @@ class VirtualClock:
         if not isinstance(time_ns, int) or time_ns < self.now_ns:
             raise ConfigError("time_ns", time_ns, f"an integer >= now_ns ({self.now_ns})")
         event = Event(time_ns, callback, args)
-        heapq.heappush(self._queue, (time_ns, next(self._order), event))
+        heapq.heappush(self._queue, (time_ns, next(self._order), callback, args, event))
         if time_ns < self.horizon_ns:
             self.horizon_ns = time_ns
         return event
+
+    def call_at(self, time_ns: int, callback: Callable[..., Any], *args: Any) -> None:
+        """:meth:`schedule_at` for a callback nobody will cancel: no :class:`Event` is made."""
+        if not isinstance(time_ns, int) or time_ns < self.now_ns:
+            raise ConfigError("time_ns", time_ns, f"an integer >= now_ns ({self.now_ns})")
+        heapq.heappush(self._queue, (time_ns, next(self._order), callback, args, None))
+        if time_ns < self.horizon_ns:
+            self.horizon_ns = time_ns
 
     def schedule_after(self, delay_ns: int, callback: Callable[..., Any], *args: Any) -> Event:
         """Run ``callback(*args)`` ``delay_ns`` nanoseconds from now."""
@@ -87,7 +101,7 @@ class VirtualClock:
     def next_event_ns(self) -> int | None:
         """Time of the earliest pending event, or None."""
         queue = self._queue
-        while queue and queue[0][2].cancelled:
+        while queue and queue[0][4] is not None and queue[0][4].cancelled:
             heapq.heappop(queue)
         self._update_horizon()
         return queue[0][0] if queue else None
@@ -99,7 +113,7 @@ class VirtualClock:
     @property
     def pending(self) -> int:
         """Number of events still to fire (cancelled ones excluded)."""
-        return sum(1 for _, _, e in self._queue if not e.cancelled)
+        return sum(1 for *_, e in self._queue if e is None or not e.cancelled)
 
     # -- passing time ---------------------------------------------------------------------------
     def advance(self, ns: int) -> None:
@@ -134,13 +148,13 @@ class VirtualClock:
     def _fire_until(self, target: int) -> None:
         queue = self._queue
         while queue and queue[0][0] <= target:
-            time_ns, _, event = heapq.heappop(queue)
-            if event.cancelled:
+            time_ns, _, callback, args, event = heapq.heappop(queue)
+            if event is not None and event.cancelled:
                 continue
             if self._realtime:
                 self._follow_wall(time_ns)
             self.now_ns = time_ns
-            event.callback(*event.args)
+            callback(*args)
         self._update_horizon()
 
     # -- real time ------------------------------------------------------------------------------
@@ -268,6 +282,9 @@ class LocalClock:
         if not isinstance(delay_ns, int) or delay_ns < 0:
             raise ConfigError("delay_ns", delay_ns, "an integer >= 0")
         return self.shared.schedule_at(self.now_ns + delay_ns, callback, *args)
+
+    def call_at(self, time_ns: int, callback: Callable[..., Any], *args: Any) -> None:
+        self.shared.call_at(max(time_ns, self.shared.now_ns), callback, *args)
 
     def cancel(self, event: Event) -> None:
         event.cancel()

@@ -149,7 +149,7 @@ class UART:
                 incoming.append([start_ps + (i + 1) * step_ps, step_ps, bytes((byte,)), 0])
         if self._listeners:
             done_ns = -(-(start_ps + len(data) * step_ps) // 1000)
-            self.clock.schedule_at(max(done_ns, self.clock.now_ns), self._notify)
+            self.clock.call_at(max(done_ns, self.clock.now_ns), self._notify)
 
     def _notify(self) -> None:
         for listener in tuple(self._listeners):

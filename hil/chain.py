@@ -124,6 +124,9 @@ def boot_chain(chain: Chain) -> None:
     ground_board = chain.rig.ground
     chain.ground.boot()
     clock = ground_board.clock
+    call_at, service = clock.call_at, chain.ground.service
+    # the handler runs at the board's own time now (what schedule_after(0, ...) would give),
+    # without an Event: nobody cancels it
     ground_board.pin("NRF_IRQ").on_edge(
-        lambda _pin, _level: clock.schedule_after(0, chain.ground.service), "falling")
+        lambda _pin, _level: call_at(clock.now_ns, service), "falling")
     chain.uav.boot()

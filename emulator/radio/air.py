@@ -69,5 +69,5 @@ class PerfectMedium:
         self.packets += 1
         for radio in self.radios:
             if radio is not packet.sender:
-                self.clock.schedule_at(packet.end_ns, radio.on_air, packet, packet.bits,
+                self.clock.call_at(packet.end_ns, radio.on_air, packet, packet.bits,
                                        self.rx_power_dbm)

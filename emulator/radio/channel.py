@@ -369,7 +369,7 @@ class RadioChannel:
             power = mean + 10.0 * _log10(1e-300 if gain < 1e-300 else gain)
             arrival = _Arrival(packet, sender, power, end_ns)
             node.arrivals.append(arrival)
-            self.clock.schedule_at(due_ns, self._deliver, node, arrival)
+            self.clock.call_at(due_ns, self._deliver, node, arrival)
 
     def _deliver(self, node: _Node, arrival: _Arrival) -> None:
         packet = arrival.packet

@@ -159,3 +159,47 @@ def test_a_local_clock_stepped_under_its_horizon_is_the_one_that_advances(steps,
         advanced.advance(ns)
         assert stepped.now_ns == advanced.now_ns and stepped_fired == fired
     assert (stepped_shared.now_ns, stepped.busy_ahead_ns) == (shared.now_ns, advanced.busy_ahead_ns)
+
+
+@given(st.lists(st.tuples(st.integers(0, 5_000), st.sampled_from(["event", "cancelled", "call"])),
+                max_size=40),
+       st.lists(st.integers(0, 2_000), min_size=1, max_size=12))
+def test_call_at_takes_its_place_among_events_as_an_uncancelled_event_would(entries, steps):
+    """call_at (no Event) and schedule_at share one queue: the same times, the same tie order
+    (order of scheduling), and cancelled events alone left out, for pending and next_event_ns."""
+    with_calls, with_events = VirtualClock(), VirtualClock()
+    fired: dict[int, list] = {id(with_calls): [], id(with_events): []}
+    for clock in (with_calls, with_events):
+        log = fired[id(clock)]
+        for index, (t, kind) in enumerate(entries):
+            def note(i=index, clock=clock, log=log):
+                log.append((clock.now_ns, i))
+            if kind == "call" and clock is with_calls:
+                assert clock.call_at(t, note) is None
+            else:
+                event = clock.schedule_at(t, note)
+                if kind == "cancelled":
+                    event.cancel()
+    for step in steps:
+        for clock in (with_calls, with_events):
+            assert clock.pending == (sum(kind != "cancelled" for _, kind in entries)
+                                     - len(fired[id(clock)]))
+            clock.advance(step)
+        assert with_calls.now_ns == with_events.now_ns
+        assert with_calls.horizon_ns <= (with_calls.next_event_ns() or 1 << 63)
+        assert with_calls.next_event_ns() == with_events.next_event_ns()
+        assert fired[id(with_calls)] == fired[id(with_events)]
+
+
+def test_call_at_in_the_past_is_refused_and_a_local_clock_calls_no_earlier_than_shared():
+    from emulator.clock import LocalClock
+
+    clock = VirtualClock()
+    clock.advance(100)
+    with pytest.raises(ConfigError, match="time_ns=50"):
+        clock.call_at(50, lambda: None)
+    local = LocalClock(clock)
+    fired = []
+    local.call_at(20, lambda: fired.append(clock.now_ns))
+    clock.advance(0)
+    assert fired == [100]
