@@ -119,7 +119,7 @@ class _Settings:
     __slots__ = ("ack_dpl", "ack_window_ns", "arc", "ard_ns", "aw", "bit_ns", "channel",
                  "crc_bytes", "dpl", "en_aa", "en_ack_pay", "en_dyn_ack", "features",
                  "pipe_address", "pipe_of", "rate", "rx_pw", "tx_address", "tx_dpl", "tx_esb",
-                 "tx_power_dbm")
+                 "tx_frame", "tx_power_dbm")
 
 
 class NRF24L01(RegisterChip):
@@ -439,6 +439,10 @@ class NRF24L01(RegisterChip):
                 s.pipe_of[s.pipe_address[pipe]] = pipe
         s.tx_address = v[r.TX_ADDR] & mask
         s.tx_esb = bool(s.en_aa & 1)  # a PTX sends ESB frames when ENAA_P0 = 1 (§4.2)
+        # ShockBurst frames (§4.2) are the address, payload and CRC bytes joined: the framer
+        # of this address, width and CRC length
+        s.tx_frame = None if s.tx_esb else esb.shockburst_framer(s.tx_address, s.aw,
+                                                                 s.crc_bytes)
         s.tx_dpl = bool(features & r.EN_DPL and dynpd & 1)
         s.ack_dpl = bool(s.dpl & 1)
         retr = v[r.SETUP_RETR]
@@ -646,11 +650,13 @@ class NRF24L01(RegisterChip):
         cfg = self._config()
         entry = self._tx_entry
         payload = entry.payload
-        pcf = None
         if cfg.tx_esb:
             length = len(payload) if cfg.tx_dpl else esb.STATIC_LENGTH_FIELD
             pcf = esb.packet_control(length, entry.pid, entry.no_ack)
-        bits, nbits = esb.encode(cfg.tx_address, cfg.aw, pcf, payload, cfg.crc_bytes)
+            bits, nbits = esb.encode(cfg.tx_address, cfg.aw, pcf, payload, cfg.crc_bytes)
+        else:
+            bits = cfg.tx_frame(payload)
+            nbits = 8 * len(bits)
         now = self.clock.now_ns
         duration = (esb.PREAMBLE_BITS + nbits) * cfg.bit_ns
         packet = _new_tuple(AirPacket, (self, cfg.channel, cfg.rate, bits, nbits, now, duration,

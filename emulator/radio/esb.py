@@ -144,12 +144,12 @@ def encode(address: int, address_bytes: int, pcf: int | None, payload: bytes,
     ``address`` is the register value; its low ``address_bytes`` bytes go on air, the
     highest-numbered byte first. ``pcf`` is None for a ShockBurst frame. Enhanced ShockBurst
     frames that repeat (ACKs, retransmissions) come from a cache; a ShockBurst frame is its
-    bytes joined, which costs less than a look-up.
+    bytes joined (:func:`shockburst_framer`), which costs less than a look-up.
     """
     address &= (1 << 8 * address_bytes) - 1
     if pcf is None:
-        return _byte_aligned_frame(address, address_bytes, payload, crc_bytes,
-                                   CRC_BY_BYTES[crc_bytes])
+        frame = shockburst_framer(address, address_bytes, crc_bytes)(payload)
+        return frame, 8 * len(frame)
     return _esb_frame(address, address_bytes, pcf, payload, crc_bytes)
 
 
@@ -176,15 +176,32 @@ def _esb_frame(address: int, address_bytes: int, pcf: int, payload: bytes,
     return (value << pad).to_bytes((nbits + pad) // 8, "big"), nbits
 
 
-def _byte_aligned_frame(address: int, address_bytes: int, payload: bytes, crc_bytes: int,
-                        crc: CRC | None) -> tuple[bytes, int]:
-    """A ShockBurst frame (no PCF): address, payload and CRC each whole bytes, so the frame is
-    their bytes joined -- what the bit assembly of :func:`encode` gives with no padding."""
-    frame = address.to_bytes(address_bytes, "big") + payload
-    if crc is not None:
-        state = crc.update_bytes(_address_crc(address, address_bytes, crc_bytes), payload)
-        frame += state.to_bytes(crc.bytes, "big")
-    return frame, 8 * len(frame)
+@lru_cache(maxsize=256)
+def shockburst_framer(address: int, address_bytes: int,
+                      crc_bytes: int) -> Callable[[bytes], bytes]:
+    """The ShockBurst frames (no PCF) of one address: ``framer(payload)`` is the frame's bytes.
+
+    Address, payload and CRC are each whole bytes, so a frame is their bytes joined -- what
+    the bit assembly of :func:`_esb_frame` gives with no padding. The address bytes and the
+    CRC register after them are the same for every payload and worked out here once; a
+    sender keeps its framer while its address, width and CRC length stay as they are.
+    """
+    address &= (1 << 8 * address_bytes) - 1
+    head = address.to_bytes(address_bytes, "big")
+    crc = CRC_BY_BYTES[crc_bytes]
+    if crc is None:
+        return head.__add__
+    after_address = _address_crc(address, address_bytes, crc_bytes)
+    in_c = crc._bytes_in_c
+    if in_c is not None:  # CRC-16: the register's bytes step in C
+        def framer(payload: bytes) -> bytes:
+            return head + payload + in_c(payload, after_address).to_bytes(2, "big")
+        return framer
+    update, size = crc.update_bytes, crc.bytes
+
+    def framer_by_table(payload: bytes) -> bytes:
+        return head + payload + update(after_address, payload).to_bytes(size, "big")
+    return framer_by_table
 
 
 def crc_fails(crc_bytes: int, bits: bytes, nbits: int) -> bool:

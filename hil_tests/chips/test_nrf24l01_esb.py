@@ -149,3 +149,21 @@ def test_a_field_is_a_shift_of_the_whole_frame(bits, data):
     frame = int.from_bytes(bits, "big")
     assert frame >> (width - start - count) & ((1 << count) - 1) == \
         esb.read_bits(bits, start, count)
+
+
+@given(st.integers(2, 5), st.binary(min_size=0, max_size=32), st.sampled_from([0, 1, 2]),
+       st.integers(0, (1 << 40) - 1))
+def test_a_shockburst_framer_gives_the_bit_assembly_of_the_frame(aw, payload, crc_bytes, addr):
+    """The framer (address bytes and their CRC worked out once) against the frame put together
+    bit by bit: address, payload, then the CRC shifted over all their bits (§4.2, §4.3)."""
+    address = addr & ((1 << 8 * aw) - 1)
+    value, nbits = address, 8 * aw
+    value = value << 8 * len(payload) | int.from_bytes(payload, "big")
+    nbits += 8 * len(payload)
+    crc = esb.CRC_BY_BYTES[crc_bytes]
+    if crc is not None:
+        value = value << crc.width | crc.update_bits(crc.init, value, nbits)
+        nbits += crc.width
+    assembled = value.to_bytes(nbits // 8, "big")
+    assert esb.shockburst_framer(addr & ((1 << 8 * aw) - 1), aw, crc_bytes)(payload) == assembled
+    assert esb.encode(addr, aw, None, payload, crc_bytes) == (assembled, nbits)
