@@ -766,7 +766,8 @@ class NRF24L01(RegisterChip):
         cfg = self._config()
         if packet.rf_channel != cfg.channel:
             return
-        cut = self._cut_at(packet)
+        # (a sender that has cut nothing short has no cut for this packet either)
+        cut = self._cut_at(packet) if getattr(packet.sender, "_cuts", None) else None
         start = packet.start_ns
         end = start + packet.duration_ns
         if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:

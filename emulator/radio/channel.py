@@ -377,8 +377,12 @@ class RadioChannel:
         forget_ns = self.clock.now_ns - self._longest_ns
         arrivals = node.arrivals
         # arrivals that ended before any packet still on air began cannot collide any more;
-        # the usual list is this arrival alone, which is kept as it is
-        if len(arrivals) != 1 or arrivals[0].end_ns <= forget_ns:
+        # the usual list is this arrival alone, which is kept as it is, or the one before and
+        # this one, of which the first has gone (the filter's result, without a loop)
+        count = len(arrivals)
+        if count == 2 and arrivals[0].end_ns <= forget_ns < arrivals[1].end_ns:
+            node.arrivals = [arrivals[1]]
+        elif count != 1 or arrivals[0].end_ns <= forget_ns:
             node.arrivals = [a for a in arrivals if a.end_ns > forget_ns]
         link = (arrival.sender.index, node.index)
         errors = self._errors.get(link)
