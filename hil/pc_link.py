@@ -19,10 +19,12 @@ import errno
 import os
 import termios
 import tty
+from binascii import crc_hqx
 from collections.abc import Iterator
 from typing import NamedTuple, Protocol
 
 from drivers.telemetry import (
+    CRC16_INIT,
     FRAME_CRC,
     FRAME_HEADER,
     FRAME_OVERHEAD,
@@ -30,7 +32,6 @@ from drivers.telemetry import (
     MAX_FRAME_PAYLOAD,
     SEQ_MODULUS,
     Telemetry,
-    frame_crc,
     unpack_telemetry,
 )
 from emulator.errors import ConfigError
@@ -178,7 +179,9 @@ class FrameDecoder:
                 continue
             body_end = end - _CRC_SIZE
             # the little-endian CRC and SEQ fields (FRAME_CRC, FRAME_HEADER) read as bytes
-            if frame_crc(buf[start + 2:body_end]) != buf[body_end] | buf[body_end + 1] << 8:
+            # (frame_crc is crc_hqx from CRC16_INIT: called here without its own frame)
+            if crc_hqx(buf[start + 2:body_end], CRC16_INIT) != \
+                    buf[body_end] | buf[body_end + 1] << 8:
                 self.corrupt += 1
                 skipped += 1
                 pos = start + 1

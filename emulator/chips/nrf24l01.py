@@ -401,7 +401,8 @@ class NRF24L01(RegisterChip):
 
     def _config(self) -> _Settings:
         """The settings the registers imply: kept in ``_settings`` until a register write
-        clears it."""
+        clears it (the per-packet paths take ``self._settings or self._config()``, the same
+        object without a call while it is kept)."""
         s = self._settings
         if s is not None:
             return s
@@ -495,7 +496,7 @@ class NRF24L01(RegisterChip):
         if len(data) > MAX_PAYLOAD:
             self.report(f"payload write 0x{cmd:02X} of {len(data)} bytes: only the first 32 kept")
             data = data[:MAX_PAYLOAD]
-        cfg = self._config()
+        cfg = self._settings or self._config()
         pipe = None
         no_ack = False
         if cmd == r.W_TX_PAYLOAD_NOACK:
@@ -647,7 +648,7 @@ class NRF24L01(RegisterChip):
         self._timer = self.clock.schedule_at(at_ns, self._air_start)
 
     def _air_start(self) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         entry = self._tx_entry
         payload = entry.payload
         if cfg.tx_esb:
@@ -709,7 +710,7 @@ class NRF24L01(RegisterChip):
         self._leave_standby()
 
     def _receive_ack(self, packet: AirPacket, bits: bytes) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         if packet.rf_channel != cfg.channel or packet.data_rate_bps != cfg.rate:
             return
         # An ACK still arriving when ARD runs out is abandoned (§4.6 [EMU-REC]): the ARD event,
@@ -763,7 +764,7 @@ class NRF24L01(RegisterChip):
         self._phase = _STANDBY_I
 
     def _receive(self, packet: AirPacket, bits: bytes, rx_power_dbm: float) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         if packet.rf_channel != cfg.channel:
             return
         # (a sender that has cut nothing short has no cut for this packet either)
@@ -848,7 +849,7 @@ class NRF24L01(RegisterChip):
         self._timer = self.clock.schedule_at(self._ack_start_ns, self._send_ack, pipe, pid)
 
     def _send_ack(self, pipe: int, pid: int) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         entry = None
         if cfg.en_ack_pay:
             for candidate in self._tx_fifo:
