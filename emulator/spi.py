@@ -11,6 +11,7 @@ reversed. That is what silicon shows, and the bus reports it to the misuse log o
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -84,6 +85,7 @@ class SPIBus:
         self._selected: int | None = None
         self._cs_setup_ns = 0
         self._log: list[tuple[int, int, int, bytes, bytes]] | None = None
+        self._handles: dict[int, weakref.WeakSet[SPIDeviceHandle]] = {}
         self.set_clock(hz)
         self.set_mode(mode, lsb_first)
         self.cs_setup_ns = cs_setup_ns
@@ -95,6 +97,8 @@ class SPIBus:
             raise ConfigError("hz", hz, f"an integer SPI clock from 1000 to {SPI_MAX_HZ} Hz")
         self.hz = hz
         self._byte_ps = 8 * 10**12 // hz
+        for cs in self._handles:
+            self._bind_handles(cs)
 
     def set_mode(self, mode: int, lsb_first: bool = False) -> None:
         check_choice("mode", mode, (0, 1, 2, 3))
@@ -129,6 +133,9 @@ class SPIBus:
     def _mark_direct(self, slot: _Slot) -> None:
         slot.direct = (slot.mode == self._mode and slot.lsb_first == self._lsb_first
                        and not self._cs_setup_ns and self._log is None)
+        for cs, each in self._slots.items():
+            if each is slot:
+                self._bind_handles(cs)
 
     def attach(self, cs: int, device: SPITarget, mode: int = 0, lsb_first: bool = False) -> None:
         """Wire ``device`` to chip select ``cs``; ``mode`` and bit order are what it expects."""
@@ -153,6 +160,7 @@ class SPIBus:
         slot = self._slots[cs]
         slot.device = device
         slot.frame = _frame_call(device)
+        self._bind_handles(cs)
         return previous
 
     @property
@@ -282,7 +290,50 @@ class SPIBus:
         """A handle that satisfies the firmware HAL's SPI device protocol for ``cs``."""
         if cs not in self._slots:
             raise ConfigError("cs", cs, f"a wired chip select of {self.name}: {self.chip_selects}")
-        return SPIDeviceHandle(self, cs)
+        handle = SPIDeviceHandle(self, cs)
+        self._handles.setdefault(cs, weakref.WeakSet()).add(handle)
+        self._bind_handles(cs)
+        return handle
+
+    # -- the handles' transfer ----------------------------------------------------------------
+    def _bind_handles(self, cs: int) -> None:
+        """Give the handles of ``cs`` the transfer that fits the slot as it is now; called on
+        every change of what it depends on (the slot's ``direct`` and device, the clock rate)."""
+        handles = self._handles.get(cs)
+        if handles:
+            transfer = self._transfer_of(cs)
+            for handle in handles:
+                handle.transfer = transfer
+
+    def _transfer_of(self, cs: int) -> Callable[[bytes], bytes]:
+        """``transfer(cs, data)`` as a function of ``data``: for a direct slot whose device has
+        a one-call frame, the first fast path of :meth:`transfer` with the slot's facts bound
+        (its frame, the bus's clock and byte time); anything else, and that path's own
+        fall-backs (another frame open, data not bytes, an event due before the frame ends),
+        go to :meth:`transfer` itself."""
+        general = partial(self.transfer, cs)
+        slot = self._slots[cs]
+        frame = slot.frame
+        if not slot.direct or frame is None:
+            return general
+        bus, clock, byte_ps = self, self.clock, self._byte_ps
+
+        def transfer_one_call(data: bytes) -> bytes:
+            if bus._selected is not None or type(data) is not bytes:
+                return general(data)
+            ps = bus._carry_ps + len(data) * byte_ps
+            start = clock.now_ns
+            end = start + ps // 1000
+            if end >= clock.horizon_ns:
+                return general(data)
+            bus._selected = cs
+            try:
+                miso = frame(data, clock, start, end)
+            finally:
+                bus._selected = None
+            bus._carry_ps = ps % 1000
+            return miso
+        return transfer_one_call
 
     def _as_seen(self, slot: _Slot, data: bytes, idle_bit: int) -> bytes:
         if slot.mode == self.mode and slot.lsb_first == self.lsb_first:
@@ -307,11 +358,11 @@ def _frame_call(device: SPITarget) -> FrameCall | None:
 class SPIDeviceHandle:
     """One chip select of a bus, as the firmware sees it (HAL ``SPIDevice``).
 
-    ``transfer(data)`` is ``bus.transfer(cs, data)``, bound once (a partial, which calls it
-    without a Python frame of its own).
+    ``transfer(data)`` is ``bus.transfer(cs, data)``: the bus binds it, and binds it again
+    whenever the slot changes (:meth:`SPIBus._transfer_of`).
     """
 
-    __slots__ = ("bus", "cs", "transfer")
+    __slots__ = ("__weakref__", "bus", "cs", "transfer")
 
     def __init__(self, bus: SPIBus, cs: int) -> None:
         self.bus = bus

@@ -108,3 +108,47 @@ def test_set_up_time_and_logging_set_after_wiring_take_the_general_frame():
     bus.enable_log(False)
     bus.transfer(0, b"\x04")
     assert device.one_call_frames == 2
+
+
+_changes = st.sampled_from(["hz_1m", "hz_9m", "setup", "no_setup", "log", "no_log", "one_call",
+                            "three_call", "mode_1", "mode_0"])
+
+
+@given(st.lists(st.one_of(st.binary(min_size=0, max_size=6), _changes), max_size=14),
+       st.lists(st.integers(0, 60_000), max_size=4), st.booleans())
+def test_a_handle_transfers_as_the_bus_does_through_every_change_of_the_slot(steps, events_at,
+                                                                             local):
+    """A device handle's bound transfer (``SPIBus._transfer_of``, rebound when the clock rate,
+    set-up time, log, mode or device changes) against ``bus.transfer(cs, data)``: the same
+    replies, device calls, event times, clock and carried picoseconds."""
+    runs = []
+    for through_handle in (True, False):
+        shared = VirtualClock()
+        clock = LocalClock(shared) if local else shared
+        bus = SPIBus(clock, hz=1_000_000)
+        device = OneCallTarget(clock)
+        bus.attach(0, device)
+        handle = bus.device(0)
+        fired: list[int] = []
+        for t in events_at:
+            shared.schedule_at(t, lambda c=shared, f=fired: f.append(c.now_ns))
+        replies = []
+        for step in steps:
+            if isinstance(step, bytes):
+                replies.append(handle.transfer(step) if through_handle else bus.transfer(0, step))
+                if local:
+                    shared.advance_to(clock.now_ns)
+            elif step.startswith("hz_"):
+                bus.set_clock(1_000_000 if step == "hz_1m" else 9_000_000)
+            elif step.endswith("setup"):
+                bus.cs_setup_ns = 0 if step == "no_setup" else 300
+            elif step.endswith("log"):
+                bus.enable_log(step == "log")
+            elif step.startswith("mode_"):
+                bus.set_mode(int(step[-1]))
+            else:
+                device = (OneCallTarget if step == "one_call" else ThreeCallTarget)(clock)
+                bus.replace_device(0, device)
+        runs.append((replies, device.events, fired, clock.now_ns, bus._carry_ps, bus.log,
+                     [(r.time_ns, r.message) for r in bus.misuse.records]))
+    assert runs[0] == runs[1]
