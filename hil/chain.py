@@ -124,9 +124,10 @@ def boot_chain(chain: Chain) -> None:
     ground_board = chain.rig.ground
     chain.ground.boot()
     clock = ground_board.clock
-    call_at, service = clock.call_at, chain.ground.service
-    # the handler runs at the board's own time now (what schedule_after(0, ...) would give),
-    # without an Event: nobody cancels it
+    # the handler runs at the board's own time now (what schedule_after(0, ...) gives), put
+    # straight into the queue of the clock that fires it (a local timeline's shared clock,
+    # never ahead of the local time), without an Event: nobody cancels it
+    call_at, service = getattr(clock, "shared", clock).call_at, chain.ground.service
     ground_board.pin("NRF_IRQ").on_edge(
         lambda _pin, _level: call_at(clock.now_ns, service), "falling")
     chain.uav.boot()

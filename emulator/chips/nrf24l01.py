@@ -673,12 +673,8 @@ class NRF24L01(RegisterChip):
             self._listen_end_ns = self._listen_start_ns + cfg.ack_window_ns
             self._timer = self.clock.schedule_at(end + cfg.ard_ns, self._ard_expired)
         else:
-            self._timer = self.clock.schedule_at(end, self._sent_without_ack)
+            self._timer = self.clock.schedule_at(end, self._tx_done)  # sent, no ACK awaited
         self.medium.transmit(packet)
-
-    def _sent_without_ack(self) -> None:
-        self._timer = None
-        self._tx_done()
 
     def _ard_expired(self) -> None:
         """No valid ACK before ARD ran out: retransmit, or MAX_RT after ARC retries (§4.5)."""
@@ -699,7 +695,9 @@ class NRF24L01(RegisterChip):
         self._schedule_air(self.clock.now_ns + T_STBY2A_NS)
 
     def _tx_done(self) -> None:
-        """The packet is through (ACKed, or no ACK expected): TX_DS, next payload or standby."""
+        """The packet is through (ACKed, or no ACK expected): TX_DS, next payload or standby.
+        Its timer (the end of a packet sent without ACK) has fired or was cancelled."""
+        self._timer = None
         entry = self._tx_entry
         self._tx_entry = None
         fifo = self._tx_fifo

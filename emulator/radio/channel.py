@@ -34,7 +34,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -159,17 +159,18 @@ class ChannelStats:
     collisions: int = 0
 
 
-class _Arrival:
-    """One packet as it reaches one receiver (``end_ns``: the packet's, kept as a plain
-    attribute because every later delivery at that receiver compares it)."""
+class _Arrival(NamedTuple):
+    """One packet as it reaches one receiver (``end_ns``: the packet's, kept as a field of its
+    own because every later delivery at that receiver compares it). A named tuple, built from
+    its fields' tuple in C (``_new_tuple``): one is made per packet and receiver."""
 
-    __slots__ = ("end_ns", "packet", "power_dbm", "sender")
+    packet: AirPacket
+    sender: _Node
+    power_dbm: float
+    end_ns: int
 
-    def __init__(self, packet: AirPacket, sender: _Node, power_dbm: float, end_ns: int) -> None:
-        self.packet = packet
-        self.sender = sender
-        self.power_dbm = power_dbm
-        self.end_ns = end_ns
+
+_new_tuple = tuple.__new__
 
 
 class _Node:
@@ -367,7 +368,7 @@ class RadioChannel:
                 mean = self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
             # (max(gain, 1e-300) as a comparison: the same value, NaN included)
             power = mean + 10.0 * _log10(1e-300 if gain < 1e-300 else gain)
-            arrival = _Arrival(packet, sender, power, end_ns)
+            arrival = _new_tuple(_Arrival, (packet, sender, power, end_ns))
             node.arrivals.append(arrival)
             self.clock.call_at(due_ns, self._deliver, node, arrival)
 
