@@ -53,6 +53,9 @@ class Event:
         return f"<Event at {self.time_ns} ns {self.callback!r}{state}>"
 
 
+_new_event = object.__new__
+
+
 class VirtualClock:
     """One rig's clock. ``now_ns`` is the current virtual time in integer nanoseconds."""
 
@@ -75,7 +78,12 @@ class VirtualClock:
         """Run ``callback(*args)`` when virtual time reaches ``time_ns``."""
         if not isinstance(time_ns, int) or time_ns < self.now_ns:
             raise ConfigError("time_ns", time_ns, f"an integer >= now_ns ({self.now_ns})")
-        event = Event(time_ns, callback, args)
+        # the handle made without a call of Event.__init__: the same four fields it sets
+        event = _new_event(Event)
+        event.time_ns = time_ns
+        event.callback = callback
+        event.args = args
+        event.cancelled = False
         heapq.heappush(self._queue, (time_ns, next(self._order), callback, args, event))
         if time_ns < self.horizon_ns:
             self.horizon_ns = time_ns
@@ -155,7 +163,8 @@ class VirtualClock:
                 self._follow_wall(time_ns)
             self.now_ns = time_ns
             callback(*args)
-        self._update_horizon()
+        # (_update_horizon, in line)
+        self.horizon_ns = -1 if self._realtime else queue[0][0] if queue else NO_EVENT_NS
 
     # -- real time ------------------------------------------------------------------------------
     def set_realtime(self, enabled: bool, factor: float = 1.0) -> None:
