@@ -705,7 +705,10 @@ class NRF24L01(RegisterChip):
             del fifo[0]
         self._phase = _STANDBY_I
         self._refresh(raised=r.TX_DS)
-        self._leave_standby()
+        if self._ce:
+            self._leave_standby()
+        else:  # what _leave_standby does with CE low, without the call
+            self._phase = _STANDBY_I
 
     def _receive_ack(self, packet: AirPacket, bits: bytes) -> None:
         cfg = self._settings or self._config()

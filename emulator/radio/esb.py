@@ -216,6 +216,9 @@ def crc_fails(crc_bytes: int, bits: bytes, nbits: int) -> bool:
         return False
     if nbits & 7:
         return _residue_fails(crc_bytes, bits, nbits)
+    in_c = crc._bytes_in_c  # (update_bytes's own first step, taken here)
+    if in_c is not None:
+        return in_c(bits[:nbits >> 3], crc.init) != 0
     return crc.update_bytes(crc.init, bits[:nbits >> 3]) != 0
 
 
