@@ -167,3 +167,42 @@ def test_a_shockburst_framer_gives_the_bit_assembly_of_the_frame(aw, payload, cr
     assembled = value.to_bytes(nbits // 8, "big")
     assert esb.shockburst_framer(addr & ((1 << 8 * aw) - 1), aw, crc_bytes)(payload) == assembled
     assert esb.encode(addr, aw, None, payload, crc_bytes) == (assembled, nbits)
+
+
+def test_a_shockburst_sender_frames_with_the_address_and_crc_its_registers_hold_now():
+    """The framer kept with the chip's settings is made again after a register write
+    (TX_ADDR, SETUP_AW, CONFIG's CRC bits): every frame on air is encode's frame of the
+    registers as they are when it goes out (§4.2, §4.3)."""
+    from emulator.clock import VirtualClock
+    from hil_tests.chips.test_nrf24l01_rig import (
+        CONFIG,
+        SETUP_AW,
+        TX_ADDR,
+        ScriptedMedium,
+        make_radio,
+        settle,
+        setup,
+    )
+
+    clock = VirtualClock()
+    medium = ScriptedMedium(clock)
+    tx = make_radio(clock, medium, "ptx")
+    setup(tx, auto_ack=False, crc=2, width=4)
+    settle(clock)
+    changes = [(None, None), (TX_ADDR, (9, 8, 7, 6, 5)), (CONFIG, (0x02 | 0x08,)),
+               (SETUP_AW, (0x01,)), (CONFIG, (0x02,))]
+    expected = []
+    for register, data in changes:
+        if register is not None:
+            tx.wreg(register, *data)
+        payload = bytes((len(expected), 0xA5, 0x5A, 0xFF))
+        tx.load(payload)
+        tx.pulse()
+        clock.advance(2_000_000)
+        tx.wreg(0x07, 0x70)
+        values = tx.chip.regs.values
+        aw = (values[SETUP_AW] & 3) + 2
+        crc = (2 if values[CONFIG] & 0x04 else 1) if values[CONFIG] & 0x08 else 0
+        expected.append(esb.encode(values[TX_ADDR], aw, None, payload, crc))
+    assert [(p.bits, p.nbits) for p in medium.log] == expected
+    assert len({bits for bits, _ in expected}) == len(expected)
