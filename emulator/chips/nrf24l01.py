@@ -119,7 +119,7 @@ class _Settings:
     __slots__ = ("ack_dpl", "ack_window_ns", "arc", "ard_ns", "aw", "bit_ns", "channel",
                  "crc_bytes", "dpl", "en_aa", "en_ack_pay", "en_dyn_ack", "features",
                  "pipe_address", "pipe_of", "rate", "rx_pw", "tx_address", "tx_dpl", "tx_esb",
-                 "tx_power_dbm")
+                 "tx_frame", "tx_power_dbm")
 
 
 class NRF24L01(RegisterChip):
@@ -401,7 +401,8 @@ class NRF24L01(RegisterChip):
 
     def _config(self) -> _Settings:
         """The settings the registers imply: kept in ``_settings`` until a register write
-        clears it."""
+        clears it (the per-packet paths take ``self._settings or self._config()``, the same
+        object without a call while it is kept)."""
         s = self._settings
         if s is not None:
             return s
@@ -439,6 +440,10 @@ class NRF24L01(RegisterChip):
                 s.pipe_of[s.pipe_address[pipe]] = pipe
         s.tx_address = v[r.TX_ADDR] & mask
         s.tx_esb = bool(s.en_aa & 1)  # a PTX sends ESB frames when ENAA_P0 = 1 (§4.2)
+        # ShockBurst frames (§4.2) are the address, payload and CRC bytes joined: the framer
+        # of this address, width and CRC length
+        s.tx_frame = None if s.tx_esb else esb.shockburst_framer(s.tx_address, s.aw,
+                                                                 s.crc_bytes)
         s.tx_dpl = bool(features & r.EN_DPL and dynpd & 1)
         s.ack_dpl = bool(s.dpl & 1)
         retr = v[r.SETUP_RETR]
@@ -491,7 +496,7 @@ class NRF24L01(RegisterChip):
         if len(data) > MAX_PAYLOAD:
             self.report(f"payload write 0x{cmd:02X} of {len(data)} bytes: only the first 32 kept")
             data = data[:MAX_PAYLOAD]
-        cfg = self._config()
+        cfg = self._settings or self._config()
         pipe = None
         no_ack = False
         if cmd == r.W_TX_PAYLOAD_NOACK:
@@ -643,14 +648,16 @@ class NRF24L01(RegisterChip):
         self._timer = self.clock.schedule_at(at_ns, self._air_start)
 
     def _air_start(self) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         entry = self._tx_entry
         payload = entry.payload
-        pcf = None
         if cfg.tx_esb:
             length = len(payload) if cfg.tx_dpl else esb.STATIC_LENGTH_FIELD
             pcf = esb.packet_control(length, entry.pid, entry.no_ack)
-        bits, nbits = esb.encode(cfg.tx_address, cfg.aw, pcf, payload, cfg.crc_bytes)
+            bits, nbits = esb.encode(cfg.tx_address, cfg.aw, pcf, payload, cfg.crc_bytes)
+        else:
+            bits = cfg.tx_frame(payload)
+            nbits = 8 * len(bits)
         now = self.clock.now_ns
         duration = (esb.PREAMBLE_BITS + nbits) * cfg.bit_ns
         packet = _new_tuple(AirPacket, (self, cfg.channel, cfg.rate, bits, nbits, now, duration,
@@ -666,12 +673,8 @@ class NRF24L01(RegisterChip):
             self._listen_end_ns = self._listen_start_ns + cfg.ack_window_ns
             self._timer = self.clock.schedule_at(end + cfg.ard_ns, self._ard_expired)
         else:
-            self._timer = self.clock.schedule_at(end, self._sent_without_ack)
+            self._timer = self.clock.schedule_at(end, self._tx_done)  # sent, no ACK awaited
         self.medium.transmit(packet)
-
-    def _sent_without_ack(self) -> None:
-        self._timer = None
-        self._tx_done()
 
     def _ard_expired(self) -> None:
         """No valid ACK before ARD ran out: retransmit, or MAX_RT after ARC retries (§4.5)."""
@@ -692,7 +695,9 @@ class NRF24L01(RegisterChip):
         self._schedule_air(self.clock.now_ns + T_STBY2A_NS)
 
     def _tx_done(self) -> None:
-        """The packet is through (ACKed, or no ACK expected): TX_DS, next payload or standby."""
+        """The packet is through (ACKed, or no ACK expected): TX_DS, next payload or standby.
+        Its timer (the end of a packet sent without ACK) has fired or was cancelled."""
+        self._timer = None
         entry = self._tx_entry
         self._tx_entry = None
         fifo = self._tx_fifo
@@ -700,10 +705,13 @@ class NRF24L01(RegisterChip):
             del fifo[0]
         self._phase = _STANDBY_I
         self._refresh(raised=r.TX_DS)
-        self._leave_standby()
+        if self._ce:
+            self._leave_standby()
+        else:  # what _leave_standby does with CE low, without the call
+            self._phase = _STANDBY_I
 
     def _receive_ack(self, packet: AirPacket, bits: bytes) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         if packet.rf_channel != cfg.channel or packet.data_rate_bps != cfg.rate:
             return
         # An ACK still arriving when ARD runs out is abandoned (§4.6 [EMU-REC]): the ARD event,
@@ -757,10 +765,11 @@ class NRF24L01(RegisterChip):
         self._phase = _STANDBY_I
 
     def _receive(self, packet: AirPacket, bits: bytes, rx_power_dbm: float) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         if packet.rf_channel != cfg.channel:
             return
-        cut = self._cut_at(packet)
+        # (a sender that has cut nothing short has no cut for this packet either)
+        cut = self._cut_at(packet) if getattr(packet.sender, "_cuts", None) else None
         start = packet.start_ns
         end = start + packet.duration_ns
         if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
@@ -841,7 +850,7 @@ class NRF24L01(RegisterChip):
         self._timer = self.clock.schedule_at(self._ack_start_ns, self._send_ack, pipe, pid)
 
     def _send_ack(self, pipe: int, pid: int) -> None:
-        cfg = self._config()
+        cfg = self._settings or self._config()
         entry = None
         if cfg.en_ack_pay:
             for candidate in self._tx_fifo:
