@@ -28,6 +28,7 @@ from .world import MotionState
 
 Vector = tuple[float, float, float]
 AngleFn = Callable[[float], tuple[float, float]]  # t -> (angle rad, rate rad/s)
+AttitudeFn = Callable[[float], rot.Quaternion]
 AttitudeAndAccelFn = Callable[[float], tuple[rot.Quaternion, Vector]]
 _sin, _cos = math.sin, math.cos
 
@@ -107,8 +108,9 @@ def _axis(fn: AngleFn) -> _Axis:
 
 def _euler_functions(pitch: AngleFn, roll: AngleFn, yaw: AngleFn,
                      accel: Callable[[float], Vector] | None
-                     ) -> tuple[Callable[[float], Vector], AttitudeAndAccelFn]:
-    """``EulerMotion.body_rate_at`` and ``attitude_and_accel_at`` for these angle functions.
+                     ) -> tuple[Callable[[float], Vector], AttitudeFn, AttitudeAndAccelFn]:
+    """``EulerMotion.body_rate_at``, ``attitude_at`` and ``attitude_and_accel_at`` for these
+    angle functions.
 
     Each evaluates the three angles in one function: a sinusoid's or a constant's numbers
     written out (the very operations of its ``__call__``), any other angle function called.
@@ -145,7 +147,7 @@ def _euler_functions(pitch: AngleFn, roll: AngleFn, yaw: AngleFn,
         vz = cp * yd
         return (cr * pd - sr * vz, sp * yd + rd, sr * pd + cr * vz)
 
-    def attitude_and_accel_at(t: float) -> tuple[rot.Quaternion, Vector]:
+    def attitude_at(t: float) -> rot.Quaternion:
         if p_call is not None:
             p = p_call(t)[0]
         elif p_moves:
@@ -164,9 +166,12 @@ def _euler_functions(pitch: AngleFn, roll: AngleFn, yaw: AngleFn,
             y = ym + ya * _sin(yw * t + yp)
         else:
             y = ym
-        return rot.from_euler(p, r, y), (accel(t) if accel is not None else (0.0, 0.0, 0.0))
+        return rot.from_euler(p, r, y)
 
-    return body_rate_at, attitude_and_accel_at
+    def attitude_and_accel_at(t: float) -> tuple[rot.Quaternion, Vector]:
+        return attitude_at(t), (accel(t) if accel is not None else (0.0, 0.0, 0.0))
+
+    return body_rate_at, attitude_at, attitude_and_accel_at
 
 
 @dataclass(frozen=True)
@@ -174,9 +179,11 @@ class EulerMotion:
     """Attitude from three angle functions; linear acceleration from an optional function.
 
     ``state`` calls the angle functions; ``body_rate_at(t_s)`` is ``state(t_s).body_rate``
-    without the attitude and ``attitude_and_accel_at(t_s)`` is ``state(t_s)``'s attitude and
-    linear acceleration without the rate, each made once for the motion (the angle functions
-    are functions of time only, so evaluating them again gives the same angles).
+    without the attitude, ``attitude_at(t_s)`` is ``state(t_s).attitude`` alone and
+    ``attitude_and_accel_at(t_s)`` is ``state(t_s)``'s attitude and linear acceleration
+    without the rate, each made once for the motion (the angle functions are functions of time
+    only, so evaluating them again gives the same angles). ``accelerates`` is False when there
+    is no ``accel``: the linear acceleration is then (0, 0, 0) at every time.
     """
 
     pitch: AngleFn
@@ -184,12 +191,17 @@ class EulerMotion:
     yaw: AngleFn
     accel: Callable[[float], Vector] | None = None
     body_rate_at: Callable[[float], Vector] = field(init=False, repr=False, compare=False)
+    attitude_at: AttitudeFn = field(init=False, repr=False, compare=False)
     attitude_and_accel_at: AttitudeAndAccelFn = field(init=False, repr=False, compare=False)
+    accelerates: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        rate, attitude = _euler_functions(self.pitch, self.roll, self.yaw, self.accel)
+        rate, attitude, attitude_and_accel = _euler_functions(self.pitch, self.roll, self.yaw,
+                                                              self.accel)
         object.__setattr__(self, "body_rate_at", rate)
-        object.__setattr__(self, "attitude_and_accel_at", attitude)
+        object.__setattr__(self, "attitude_at", attitude)
+        object.__setattr__(self, "attitude_and_accel_at", attitude_and_accel)
+        object.__setattr__(self, "accelerates", self.accel is not None)
 
     def state(self, t_s: float) -> MotionState:
         p, pd = self.pitch(t_s)

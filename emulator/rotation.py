@@ -116,6 +116,20 @@ def transpose_apply(c: Matrix, v: Vector) -> Vector:
             c[0][2] * v[0] + c[1][2] * v[1] + c[2][2] * v[2])
 
 
+def transpose_apply_rotation(q: Quaternion, v: Vector) -> Vector:
+    """``transpose_apply(to_matrix(q), v)`` in one step: ``C_b^n``'s entries formed as
+    :func:`to_matrix` forms them and summed as :func:`transpose_apply` sums them, so the same
+    operations in the same order give the same bits, without the matrix's tuples."""
+    w, x, y, z = q
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    vx, vy, vz = v
+    return ((1.0 - 2.0 * (yy + zz)) * vx + 2.0 * (xy + wz) * vy + 2.0 * (xz - wy) * vz,
+            2.0 * (xy - wz) * vx + (1.0 - 2.0 * (xx + zz)) * vy + 2.0 * (yz + wx) * vz,
+            2.0 * (xz + wy) * vx + 2.0 * (yz - wx) * vy + (1.0 - 2.0 * (xx + yy)) * vz)
+
+
 def transpose_apply_vertical(q: Quaternion, v_z: float) -> Vector | None:
     """``transpose_apply(to_matrix(q), (+-0, +-0, v_z))`` from ``C_b^n``'s third row alone, or
     None when that needs the whole product.

@@ -74,10 +74,12 @@ class MotionState(NamedTuple):
 class Motion(Protocol):
     """A motion profile: the consistent state of the airframe at any time.
 
-    A motion may also have ``body_rate_at(t_s)``: ``state(t_s).body_rate`` computed alone, and
+    A motion may also have ``body_rate_at(t_s)``: ``state(t_s).body_rate`` computed alone,
     ``attitude_and_accel_at(t_s)``: ``(state(t_s).attitude, state(t_s).linear_accel)`` without
-    the rate (the world then spares the gyroscope's samples the attitude, and the
-    accelerometer's and magnetometer's samples the rate).
+    the rate, ``attitude_at(t_s)``: ``state(t_s).attitude`` alone, and ``accelerates``: False
+    when ``state(t_s).linear_accel`` is (0, 0, 0) at every time (the world then spares the
+    gyroscope's samples the attitude, the accelerometer's and magnetometer's samples the rate,
+    and with ``accelerates`` False the accelerometer's the acceleration).
     """
 
     def state(self, t_s: float) -> MotionState: ...
@@ -201,6 +203,14 @@ def _attitude_and_accel_at(motion: Motion) -> Callable[[float], tuple[rot.Quater
         return s.attitude, s.linear_accel
 
     return from_state
+
+
+def _attitude_at(motion: Motion) -> Callable[[float], rot.Quaternion]:
+    """The motion's attitude at its own time: its ``attitude_at``, or its state's."""
+    at = getattr(motion, "attitude_at", None)
+    if at is not None:
+        return at
+    return lambda t: motion.state(t).attitude
 
 
 # Settings the world's inputs are made from: assigning one makes them again.
@@ -335,40 +345,77 @@ class World:
                 return w if m is None else apply(m, w)
 
             return angular_rate
-        attitude_at = _attitude_and_accel_at(motion)
         if quantity == "specific_force":
-            gravity = self.earth.gravity_mps2
-            vertical, transpose_apply, to_matrix = (rot.transpose_apply_vertical,
-                                                    rot.transpose_apply, rot.to_matrix)
-
-            def specific_force(t_ns: int) -> Vector:
-                t = t_ns / 1e9
-                if t < start:
-                    f = earlier(t_ns)
-                else:
-                    q, a = attitude_at(t - offset)
-                    v_z = a[2] + gravity
-                    # no horizontal acceleration: C^T (0, 0, v_z) from C's third row, while its
-                    # terms are nonzero (rot.transpose_apply_vertical says when they are not)
-                    f = vertical(q, v_z) if a[0] == 0.0 and a[1] == 0.0 else None
-                    if f is None:
-                        f = transpose_apply(to_matrix(q), (a[0], a[1], v_z))
-                return f if m is None else apply(m, f)
-
-            return specific_force
+            if getattr(motion, "accelerates", True):
+                return self._specific_force_at(motion, start, offset, m, earlier)
+            return self._gravity_alone_at(motion, start, offset, m, earlier)
         field_enu = self.earth.field_enu
         soft_iron = self.airframe.soft_iron
+        (s00, s01, s02), (s10, s11, s12), (s20, s21, s22) = soft_iron
         hx, hy, hz = self.airframe.hard_iron_gauss
-        transpose_apply, to_matrix = rot.transpose_apply, rot.to_matrix
+        attitude_at = _attitude_at(motion)
+        body_from_nav = rot.transpose_apply_rotation
 
         def magnetic_field(t_ns: int) -> Vector:
             t = t_ns / 1e9
             if t < start:
                 b = earlier(t_ns)
             else:
-                b = apply(soft_iron, transpose_apply(to_matrix(attitude_at(t - offset)[0]),
-                                                     field_enu))
-                b = (b[0] + hx, b[1] + hy, b[2] + hz)
+                # apply(soft_iron, transpose_apply(to_matrix(q), field_enu)) + hard iron,
+                # the soft iron's products and sums written out in apply's order
+                fx, fy, fz = body_from_nav(attitude_at(t - offset), field_enu)
+                b = (s00 * fx + s01 * fy + s02 * fz + hx,
+                     s10 * fx + s11 * fy + s12 * fz + hy,
+                     s20 * fx + s21 * fy + s22 * fz + hz)
             return b if m is None else apply(m, b)
 
         return magnetic_field
+
+    def _specific_force_at(self, motion: Motion, start: float, offset: float,
+                           m: rot.Matrix | None, earlier: InputFn) -> InputFn:
+        """:meth:`_input_at`'s specific force for a motion that may accelerate."""
+        attitude_at = _attitude_and_accel_at(motion)
+        gravity = self.earth.gravity_mps2
+        vertical, body_from_nav, apply = (rot.transpose_apply_vertical,
+                                          rot.transpose_apply_rotation, rot.apply)
+
+        def specific_force(t_ns: int) -> Vector:
+            t = t_ns / 1e9
+            if t < start:
+                f = earlier(t_ns)
+            else:
+                q, a = attitude_at(t - offset)
+                v_z = a[2] + gravity
+                # no horizontal acceleration: C^T (0, 0, v_z) from C's third row, while its
+                # terms are nonzero (rot.transpose_apply_vertical says when they are not)
+                f = vertical(q, v_z) if a[0] == 0.0 and a[1] == 0.0 else None
+                if f is None:
+                    f = body_from_nav(q, (a[0], a[1], v_z))
+            return f if m is None else apply(m, f)
+
+        return specific_force
+
+    def _gravity_alone_at(self, motion: Motion, start: float, offset: float,
+                          m: rot.Matrix | None, earlier: InputFn) -> InputFn:
+        """:meth:`_input_at`'s specific force for a motion that never accelerates: the
+        acceleration (0, 0, 0) leaves ``v_z = 0.0 + g``, which is g itself (g is finite and
+        nonzero), and ``rot.transpose_apply_vertical(q, g)`` written out, with its fallback."""
+        attitude_at = _attitude_at(motion)
+        g = self.earth.gravity_mps2
+        up = (0.0, 0.0, g)
+        body_from_nav, apply = rot.transpose_apply_rotation, rot.apply
+
+        def specific_force(t_ns: int) -> Vector:
+            t = t_ns / 1e9
+            if t < start:
+                f = earlier(t_ns)
+            else:
+                q = attitude_at(t - offset)
+                w, x, y, z = q
+                fx = 2.0 * (x * z - w * y) * g
+                fy = 2.0 * (y * z + w * x) * g
+                fz = (1.0 - 2.0 * (x * x + y * y)) * g
+                f = (fx, fy, fz) if fx and fy and fz else body_from_nav(q, up)
+            return f if m is None else apply(m, f)
+
+        return specific_force

@@ -1,9 +1,10 @@
 """The world's shortcuts give the state's own numbers, bit for bit.
 
 A sensor sample asks the world for one input; the world then evaluates only what that input
-needs (``body_rate_at`` for the angular rate, ``attitude_and_accel_at`` for specific force and
-field). These tests hold those against ``Motion.state`` for every order in which the three
-inputs can be asked at one instant.
+needs (``body_rate_at`` for the angular rate, ``attitude_and_accel_at`` for specific force,
+``attitude_at`` for the field and for the specific force of a motion that never accelerates).
+These tests hold those against ``Motion.state`` for every order in which the three inputs can
+be asked at one instant.
 """
 
 from __future__ import annotations
@@ -50,7 +51,14 @@ def test_motion_shortcuts_give_the_states_numbers(name, t):
     q, a = motion.attitude_and_accel_at(t)
     assert _bits(q) == _bits(s.attitude)
     assert _bits(a) == _bits(s.linear_accel)
+    assert _bits(motion.attitude_at(t)) == _bits(s.attitude)
     assert _bits(motion.body_rate_at(t)) == _bits(s.body_rate)
+    if not motion.accelerates:  # the world then takes the acceleration as (0, 0, 0)
+        assert _bits(s.linear_accel) == _bits((0.0, 0.0, 0.0))
+
+
+def test_only_a_motion_with_an_acceleration_accelerates():
+    assert [name for name, motion in MOTIONS.items() if motion.accelerates] == ["shaken"]
 
 
 @given(st.floats(-180, 180), st.floats(0, 90), st.floats(0.01, 20), st.floats(-180, 180),
@@ -114,6 +122,13 @@ def test_to_matrix_is_eq_13(q):
 
 special_angles = st.sampled_from([0.0, -0.0, math.pi / 2, -math.pi / 2, math.pi, -math.pi])
 angles = st.one_of(special_angles, st.floats(-4.0, 4.0, allow_nan=False))
+
+
+@settings(max_examples=300)
+@given(st.tuples(angles, angles, angles, angles), st.tuples(angles, angles, angles))
+def test_the_rotation_in_one_step_is_transpose_apply_of_to_matrix(q, v):
+    assert _bits(rot.transpose_apply_rotation(q, v)) == _bits(rot.transpose_apply(rot.to_matrix(q),
+                                                                                  v))
 
 
 @settings(max_examples=300)
