@@ -34,6 +34,7 @@ from .adxl345_format import (
     WAKEUP_PERIOD_NS,
     OutputFormat,
     odr_hz,
+    pack_data,
     period_ns,
 )
 from .adxl345_map import (
@@ -194,7 +195,6 @@ class ADXL345(SensorChip):
         self._update_rate()
         self._period_ns = period_ns(self._rate_code)
         self._update_format()
-        self._build_sampler()
 
     # -- identity and wiring --------------------------------------------------------------------
     @property
@@ -237,6 +237,7 @@ class ADXL345(SensorChip):
     def _update_format(self) -> None:
         self.format = OutputFormat.from_registers(self.regs.values[DATA_FORMAT], self._rate_code)
         self._encode = self.format.encoder()
+        self._build_sampler()  # its _data_of encodes in this format
 
     @property
     def errors(self) -> ADXL345Errors:
@@ -293,6 +294,8 @@ class ADXL345(SensorChip):
         Counts per m/s^2 (sensitivity and cross-axis at the temperature), zero-g offset and
         self-test force in counts, and the OFSx registers are bound into one function: one
         sample is then input -> counts -> noise -> 13-bit round and saturate -> + 4 * OFSx.
+        Also ``self._data_of(...)``: the same sample's DATA bytes, ``self._encode(*counts)``,
+        with the output format bound in too (so :meth:`_update_format` builds both again).
         """
         e = self._errors
         dt = self._temperature_c - 25.0
@@ -334,7 +337,41 @@ class ADXL345(SensorChip):
             cz = lo if cz < lo else hi if cz > hi else cz
             return cx + o0, cy + o1, cz + o2
 
+        # the six DATA bytes of one sample where no detector looks at its counts:
+        # encode(*counts(...)) in one function, the same operations in the same order
+        shift, code_lo, code_hi, keep, left = self.format.encoding()
+        pack = pack_data
+
+        def data(t_ns: int, self_test_level: int, noise: NoiseStream,
+                 sigma: tuple[float, float]) -> bytes:
+            fx, fy, fz = world_input.at(t_ns)
+            x = m0 * fx + m1 * fy + m2 * fz + b0
+            y = m3 * fx + m4 * fy + m5 * fz + b1
+            z = m6 * fx + m7 * fy + m8 * fz + b2
+            if self_test_level:
+                x += self_test_level * s0
+                y += self_test_level * s1
+                z += self_test_level * s2
+            if noisy:
+                nx, ny, nz = noise.next3()
+                sxy, sz = sigma
+                x += sxy * nx
+                y += sxy * ny
+                z += sz * nz
+            cx = floor(x + 0.5)
+            cy = floor(y + 0.5)
+            cz = floor(z + 0.5)
+            cx = (lo if cx < lo else hi if cx > hi else cx) + o0 >> shift
+            cy = (lo if cy < lo else hi if cy > hi else cy) + o1 >> shift
+            cz = (lo if cz < lo else hi if cz > hi else cz) + o2 >> shift
+            cx = code_lo if cx < code_lo else code_hi if cx > code_hi else cx
+            cy = code_lo if cy < code_lo else code_hi if cy > code_hi else cy
+            cz = code_lo if cz < code_lo else code_hi if cz > code_hi else cz
+            return pack(((cx & keep) << left) & 0xFFFF, ((cy & keep) << left) & 0xFFFF,
+                        ((cz & keep) << left) & 0xFFFF)
+
         self._counts = counts
+        self._data_of = data
 
     def _self_test_level_after(self, samples: int) -> int:
         """Self-test ramp position after ``samples`` more output samples."""
@@ -426,8 +463,8 @@ class ADXL345(SensorChip):
         if not self.ideal:
             noise.skip3(stored.start)
         level = self._self_test_level_after
-        built = [self._encode(*self._counts(first_t + i * period, level(i + 1), noise, sigma))
-                 for i in stored]
+        data_of = self._data_of
+        built = [data_of(first_t + i * period, level(i + 1), noise, sigma) for i in stored]
         if not self.ideal:
             noise.skip3(k - stored.stop)
         self._self_test_level = self._self_test_level_after(k)
@@ -451,7 +488,7 @@ class ADXL345(SensorChip):
         level = self._self_test_level
         if level or self.regs.values[DATA_FORMAT] & SELF_TEST:  # else it stays 0
             level = self._self_test_level = self._self_test_level_after(k)
-        data = self._encode(*self._counts(t, level, noise, sigma))
+        data = self._data_of(t, level, noise, sigma)
         if not asleep:
             self._lost = self._lost or self._ready or k > 1
             self._ready = True
@@ -466,10 +503,14 @@ class ADXL345(SensorChip):
         if level or values[DATA_FORMAT] & SELF_TEST:
             level = self._self_test_level = self._self_test_level_after(1)
         asleep = self._auto_asleep or values[POWER_CTL] & SLEEP
-        c = self._counts(t, level, self.noise, SLEEP_NOISE if asleep else self._sigma_output)
-        data = self._encode(*c)
-        self._next_sample_ns = t + self._period_ns
+        sigma = SLEEP_NOISE if asleep else self._sigma_output
         detector = self._detector
+        if detector.looks_for_activity if asleep else detector.looks_for_inactivity:
+            c = self._counts(t, level, self.noise, sigma)
+            data = self._encode(*c)
+        else:  # no detector looks at this sample's counts (the branches below)
+            data = self._data_of(t, level, self.noise, sigma)
+        self._next_sample_ns = t + self._period_ns
         if asleep:  # sleep: data registers only; no DATA_READY, no FIFO (section 4.6)
             self._show(data)
             if detector.looks_for_activity and detector.activity(c):

@@ -5,11 +5,15 @@ from __future__ import annotations
 import math
 import struct
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from emulator.chips.adxl345 import ADXL345
 from emulator.chips.adxl345_format import NATIVE_MAX, NATIVE_MIN, OutputFormat
+from emulator.chips.base import NoiseStream
+from emulator.clock import VirtualClock
 
 from .test_adxl345_support import make_bench, signed16
 
@@ -132,3 +136,26 @@ def test_fast_encoder_equals_the_reference_encoding(counts, data_format, code):
     fmt = OutputFormat.from_registers(data_format, code)
     packed = fmt.encoder()(counts, -counts, 0)
     assert struct.unpack("<HHH", packed) == (fmt.word(counts), fmt.word(-counts), fmt.word(0))
+
+
+@given(st.lists(st.tuples(st.integers(0, 0x0F) | st.sampled_from([0x08, 0x0B, 0x2B]),
+                          st.integers(0x06, 0x1F), st.tuples(*[st.integers(0, 255)] * 3)),
+                min_size=1, max_size=3),
+       st.tuples(*[st.floats(-300.0, 300.0, allow_nan=False)] * 3),
+       st.integers(0, 3), st.booleans(), st.integers(0, 10**10))
+def test_the_data_bytes_in_one_step_are_the_encoded_counts(settings_seq, force, level, ideal, t):
+    """``_data_of`` (counts and encoding in one function, for samples no detector looks at)
+    gives ``_encode(*_counts(...))``'s bytes and draws the same noise, in every format, rate
+    and offset, also after DATA_FORMAT, BW_RATE and OFSx writes (which build it again)."""
+    chip = ADXL345(VirtualClock(), rng=np.random.default_rng(5), ideal=ideal)
+    chip.set_constant_input(force)
+    for data_format, bw_rate, offsets in settings_seq:
+        chip.write_register(0x31, data_format)
+        chip.write_register(0x2C, bw_rate)
+        for reg, value in zip((0x1E, 0x1F, 0x20), offsets, strict=True):
+            chip.write_register(reg, value)
+        one_step, general = (NoiseStream(np.random.default_rng(9)) for _ in range(2))
+        sigma = chip._sigma_output
+        for _ in range(2):
+            assert chip._data_of(t, level, one_step, sigma) == \
+                chip._encode(*chip._counts(t, level, general, sigma))
