@@ -385,16 +385,11 @@ class ADXL345(SensorChip):
         self.regs.values[DATAX0:DATAZ1 + 1] = data
 
     # -- time -----------------------------------------------------------------------------------
-    def _next_due_ns(self) -> int:
-        """The next output sample or undecimated tick (NEVER while not sampling)."""
-        nxt = self._next_sample_ns
-        if nxt is None:
-            return NEVER
-        tick = self._next_tick_ns
-        return tick if tick is not None and tick < nxt else nxt
-
     def _advance(self, t0_ns: int, t1_ns: int) -> None:
-        due = self._next_due_ns()
+        # due: the next output sample or undecimated tick (NEVER while not sampling)
+        nxt = self._next_sample_ns
+        tick = self._next_tick_ns
+        due = NEVER if nxt is None else tick if tick is not None and tick < nxt else nxt
         if due > t1_ns:
             self._quiet_until_ns = due
             return
@@ -404,7 +399,7 @@ class ADXL345(SensorChip):
                 break
             tick = self._next_tick_ns
             if tick is None:
-                asleep = self._asleep()
+                asleep = bool(self._auto_asleep or self.regs.values[POWER_CTL] & SLEEP)  # _asleep()
                 if not self._needs_each_sample(asleep):
                     period = self._period_ns
                     if nxt + period > t1_ns:
@@ -424,7 +419,7 @@ class ADXL345(SensorChip):
                 self._output_sample(t)
             self._refresh_status()
         self._schedule_wake()
-        nxt = self._next_sample_ns  # _next_due_ns, in line
+        nxt = self._next_sample_ns  # quiet until what is due next, as at the start
         tick = self._next_tick_ns
         self._quiet_until_ns = NEVER if nxt is None else \
             tick if tick is not None and tick < nxt else nxt
