@@ -797,25 +797,16 @@ class L3G4200D(SensorChip):
             else:
                 ox, oy, oz = m2x, m2y, m2z
             if produced > 1:
-                self._flag_replaced()
+                # those it replaces unread left DA set (section 3.8): the newest then sets
+                # OR on its axes and ZYXOR, whatever the flags were before them
+                self._or |= self._axes
+                self._zyxor = True
             deliver(ox, oy, oz)
         self._lpf1[:] = (l1x, l1y, l1z)
         if use_h or int_on:  # the HPF state moves only on its path or at an INT1 reset
             self._hps[:] = (hx, hy, hz)
         if use_2:
             self._lpf2[:] = (m2x, m2y, m2z)
-
-    def _flag_replaced(self) -> None:
-        """Before the newest sample of a bypass run is delivered: the flags of those it
-        replaces unread (DA set; OR where DA was still set, section 3.8). One of them flags as
-        any number would: a further one only sets OR and ZYXOR, which the newest sets anyway
-        as it finds DA set."""
-        axes = self._axes
-        self._or |= self._da & axes
-        if self._zyxda:
-            self._zyxor = True
-        self._da |= axes
-        self._zyxda = True
 
     def _deliver(self, ox: float, oy: float, oz: float, ix: float | None = None,
                  iy: float = 0.0, iz: float = 0.0) -> bool:
