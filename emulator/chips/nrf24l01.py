@@ -727,7 +727,7 @@ class NRF24L01(RegisterChip):
         head = 8 * aw + esb.PCF_BITS
         if nbits < head:
             return
-        # the frame as one integer, its fields as shifts of it (as in _receive)
+        # the frame as one integer, its fields as shifts of it (as in on_air)
         frame = int.from_bytes(bits, "big")
         width = 8 * len(bits)
         if frame >> (width - 8 * aw) != cfg.pipe_address[0]:
@@ -764,83 +764,22 @@ class NRF24L01(RegisterChip):
         self._rx_since_ns = _NEVER
         self._phase = _STANDBY_I
 
-    def _receive(self, packet: AirPacket, bits: bytes, rx_power_dbm: float) -> None:
-        cfg = self._settings or self._config()
-        if packet.rf_channel != cfg.channel:
-            return
-        # (a sender that has cut nothing short has no cut for this packet either)
-        cut = self._cut_at(packet) if getattr(packet.sender, "_cuts", None) else None
-        start = packet.start_ns
-        end = start + packet.duration_ns
-        if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
-            self._detect_power(start, end if cut is None else cut)
-        if packet.data_rate_bps != cfg.rate or start < self._rx_since_ns \
-                or start < self._rx_busy_until_ns:
-            return
-        aw = cfg.aw
-        nbits = packet.nbits if cut is None else self._bits_before(packet, cut, cfg.bit_ns)
-        if nbits < 8 * aw:
-            return
-        # the frame as one MSB-first integer of all its bytes' bits: each field below is the
-        # field esb.read_bits gives (a shift and a mask of the same bits), taken without a
-        # slice and a conversion of its own
-        frame = int.from_bytes(bits, "big")
-        width = 8 * len(bits)
-        head = 8 * aw
-        pipe = cfg.pipe_of.get(frame >> (width - head))
-        if pipe is None:
-            return
-        self._rx_busy_until_ns = end  # locked on this packet until it ends (§4.10)
-        auto_ack = cfg.en_aa >> pipe & 1
-        pcf = 0
-        if auto_ack:  # a pipe with ENAA_Pn expects ESB frames (§4.2)
-            if nbits < head + esb.PCF_BITS:
-                return
-            head += esb.PCF_BITS
-            pcf = frame >> (width - head) & _PCF_MASK
-        if cfg.dpl >> pipe & 1:
-            length = pcf >> 3
-            if length > MAX_PAYLOAD:
-                return
-        else:
-            length = cfg.rx_pw[pipe]
-        if not length:
-            return  # RX_PW = 0: the pipe receives nothing (§2.12)
-        crc_bits = 8 * cfg.crc_bytes
-        total = head + 8 * length + crc_bits
-        if nbits < total or esb.crc_fails(cfg.crc_bytes, bits, total):
-            # a frame shorter than this pipe expects ends in noise: its CRC fails too
-            self.stats.crc_failures += 1
-            return
-        if len(self._rx_fifo) >= r.FIFO_DEPTH:
-            self.stats.rx_fifo_full_drops += 1
-            return  # neither stored nor acknowledged (§4.5)
-        payload_field = frame >> (width - total + crc_bits) & ((1 << 8 * length) - 1)
-        payload = payload_field.to_bytes(length, "big")
-        if not auto_ack:
-            self._store(pipe, payload)
-            return
-        record = ((pcf >> 1) & 3, frame >> (width - total) & ((1 << crc_bits) - 1))
-        if record == self._last_rx[pipe]:
-            self.stats.duplicates += 1  # same PID and CRC: ACKed again, not delivered (§4.5)
-        else:
-            self._last_rx[pipe] = record
-            delivered = self._ack_sent[pipe]
-            if delivered is not None:  # a new packet proves the last ACK payload arrived (§4.9)
-                self._ack_sent[pipe] = None
-                for i, entry in enumerate(self._tx_fifo):
-                    if entry is delivered:
-                        del self._tx_fifo[i]
-                        break
-                self._values[r.STATUS] |= r.TX_DS
-            self._store(pipe, payload)
-        if not pcf & 1:
-            self._schedule_ack(pipe, record[0])
-
     def _store(self, pipe: int, payload: bytes) -> None:
-        self._rx_fifo.append((pipe, payload))
+        """A received payload into the RX FIFO with RX_DR: what ``_refresh(raised=RX_DR)``
+        does after the append, in line (the FIFO holds this payload, so it is not empty)."""
+        rx = self._rx_fifo
+        rx.append((pipe, payload))
         self.stats.received += 1
-        self._refresh(raised=r.RX_DR)
+        v = self._values
+        tx_level = len(self._tx_fifo)
+        flags = (v[STATUS] | r.RX_DR) & STATUS_FLAGS
+        v[STATUS] = flags | rx[0][0] << 1 | (tx_level >= FIFO_DEPTH)
+        v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
+        level = 0 if flags & ~v[CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
+        if level != self._irq_level:
+            self._irq_level = level
+            if self._irq_pin is not None:
+                self._irq_pin.drive(level)
 
     def _schedule_ack(self, pipe: int, pid: int) -> None:
         now = self.clock.now_ns
@@ -941,9 +880,80 @@ class NRF24L01(RegisterChip):
         return max(0, min(packet.nbits, sent))
 
     def on_air(self, packet: AirPacket, bits: bytes, rx_power_dbm: float) -> None:
-        """The medium delivers a packet's bits at its end (AirReceiver)."""
-        phase = self._phase
-        if phase == _PRX:
-            self._receive(packet, bits, rx_power_dbm)
-        elif phase == _PTX and self._awaiting_ack:
-            self._receive_ack(packet, bits)
+        """The medium delivers a packet's bits at its end (AirReceiver): a PRX applies the
+        receiver's rules here, a PTX waiting for an ACK in :meth:`_receive_ack`."""
+        if self._phase != _PRX:
+            if self._phase == _PTX and self._awaiting_ack:
+                self._receive_ack(packet, bits)
+            return
+        cfg = self._settings or self._config()
+        if packet.rf_channel != cfg.channel:
+            return
+        # (a sender that has cut nothing short has no cut for this packet either)
+        cut = self._cut_at(packet) if getattr(packet.sender, "_cuts", None) else None
+        start = packet.start_ns
+        end = start + packet.duration_ns
+        if rx_power_dbm > RPD_THRESHOLD_DBM and not self._values[r.RPD]:
+            self._detect_power(start, end if cut is None else cut)
+        if packet.data_rate_bps != cfg.rate or start < self._rx_since_ns \
+                or start < self._rx_busy_until_ns:
+            return
+        aw = cfg.aw
+        nbits = packet.nbits if cut is None else self._bits_before(packet, cut, cfg.bit_ns)
+        if nbits < 8 * aw:
+            return
+        # the frame as one MSB-first integer of all its bytes' bits: each field below is the
+        # field esb.read_bits gives (a shift and a mask of the same bits), taken without a
+        # slice and a conversion of its own
+        frame = int.from_bytes(bits, "big")
+        width = 8 * len(bits)
+        head = 8 * aw
+        pipe = cfg.pipe_of.get(frame >> (width - head))
+        if pipe is None:
+            return
+        self._rx_busy_until_ns = end  # locked on this packet until it ends (§4.10)
+        auto_ack = cfg.en_aa >> pipe & 1
+        pcf = 0
+        if auto_ack:  # a pipe with ENAA_Pn expects ESB frames (§4.2)
+            if nbits < head + esb.PCF_BITS:
+                return
+            head += esb.PCF_BITS
+            pcf = frame >> (width - head) & _PCF_MASK
+        if cfg.dpl >> pipe & 1:
+            length = pcf >> 3
+            if length > MAX_PAYLOAD:
+                return
+        else:
+            length = cfg.rx_pw[pipe]
+        if not length:
+            return  # RX_PW = 0: the pipe receives nothing (§2.12)
+        crc_bits = 8 * cfg.crc_bytes
+        total = head + 8 * length + crc_bits
+        if nbits < total or esb.crc_fails(cfg.crc_bytes, bits, total):
+            # a frame shorter than this pipe expects ends in noise: its CRC fails too
+            self.stats.crc_failures += 1
+            return
+        if len(self._rx_fifo) >= r.FIFO_DEPTH:
+            self.stats.rx_fifo_full_drops += 1
+            return  # neither stored nor acknowledged (§4.5)
+        payload_field = frame >> (width - total + crc_bits) & ((1 << 8 * length) - 1)
+        payload = payload_field.to_bytes(length, "big")
+        if not auto_ack:
+            self._store(pipe, payload)
+            return
+        record = ((pcf >> 1) & 3, frame >> (width - total) & ((1 << crc_bits) - 1))
+        if record == self._last_rx[pipe]:
+            self.stats.duplicates += 1  # same PID and CRC: ACKed again, not delivered (§4.5)
+        else:
+            self._last_rx[pipe] = record
+            delivered = self._ack_sent[pipe]
+            if delivered is not None:  # a new packet proves the last ACK payload arrived (§4.9)
+                self._ack_sent[pipe] = None
+                for i, entry in enumerate(self._tx_fifo):
+                    if entry is delivered:
+                        del self._tx_fifo[i]
+                        break
+                self._values[r.STATUS] |= r.TX_DS
+            self._store(pipe, payload)
+        if not pcf & 1:
+            self._schedule_ack(pipe, record[0])

@@ -1,0 +1,44 @@
+"""The nRF24L01's in-line paths hold to the general ones they stand for: a received payload's
+store sets STATUS, FIFO_STATUS and the IRQ pin as the append followed by ``_refresh`` with RX_DR
+does (nrf24l01.md §2.9 STATUS and the masks in CONFIG, §2.13 FIFO_STATUS)."""
+
+from __future__ import annotations
+
+from hypothesis import given
+from hypothesis import strategies as st
+
+from emulator.chips import nrf24l01_regs as regs
+from emulator.chips.nrf24l01 import TxEntry
+from emulator.clock import VirtualClock
+from hil_tests.chips.test_nrf24l01_rig import ScriptedMedium, make_radio
+
+
+def _radio_in(config: int, flags: int, tx: int, rx: list[int], reuse: bool):
+    clock = VirtualClock()
+    radio = make_radio(clock, ScriptedMedium(clock))
+    chip = radio.chip
+    values = chip.regs.values
+    values[regs.CONFIG] = config
+    values[regs.STATUS] |= flags
+    chip._tx_fifo[:] = [TxEntry(bytes([i + 1])) for i in range(tx)]
+    chip._rx_fifo[:] = [(pipe, b"\x01") for pipe in rx]
+    chip._reuse = reuse
+    chip._refresh()  # a consistent start: what every change leaves
+    return radio
+
+
+@given(st.integers(0, 0x7F), st.sampled_from([0, 0x10, 0x20, 0x30, 0x40, 0x70]),
+       st.integers(0, regs.FIFO_DEPTH), st.lists(st.integers(0, 5), max_size=2),
+       st.booleans(), st.integers(0, 5), st.binary(min_size=1, max_size=32))
+def test_store_sets_what_the_append_and_refresh_set(config, flags, tx, rx, reuse, pipe, payload):
+    fast = _radio_in(config, flags, tx, rx, reuse)
+    general = _radio_in(config, flags, tx, rx, reuse)
+    fast.chip._store(pipe, payload)
+    general.chip._rx_fifo.append((pipe, payload))
+    general.chip.stats.received += 1
+    general.chip._refresh(raised=regs.RX_DR)
+    assert fast.chip.regs.values == general.chip.regs.values
+    assert fast.chip._rx_fifo == general.chip._rx_fifo
+    assert fast.chip.irq_level == general.chip.irq_level
+    assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
+    assert fast.chip.stats == general.chip.stats
