@@ -292,8 +292,15 @@ class NRF24L01(RegisterChip):
     def write_register_bytes(self, addr: int, offset: int, data: bytes) -> None:
         """W_REGISTER data bytes ``offset``.. of one frame (LSByte first)."""
         if addr == STATUS and offset == 0 and len(data) == 1 and not data[0] & 0x80:
-            self._values[STATUS] &= ~(data[0] & STATUS_FLAGS)  # the W1C flags (§2.9)
-            self._refresh()
+            # the W1C flags (§2.9): what _refresh does after the clear, in line; the FIFO bits
+            # of STATUS and FIFO_STATUS stay as the last FIFO change's _refresh left them
+            v = self._values
+            status = v[STATUS] = v[STATUS] & ~(data[0] & STATUS_FLAGS)
+            level = 0 if status & STATUS_FLAGS & ~v[CONFIG] else 1
+            if level != self._irq_level:
+                self._irq_level = level
+                if self._irq_pin is not None:
+                    self._irq_pin.drive(level)
             return
         reg = self.register_map.by_addr[addr]
         width = reg.width if reg is not None else 1
@@ -477,9 +484,16 @@ class NRF24L01(RegisterChip):
         return self._rx_fifo[0][1]
 
     def pop_rx_payload(self) -> None:
-        if self._rx_fifo:
-            del self._rx_fifo[0]
-            self._refresh()
+        """The payload read is taken off the RX FIFO: what _refresh does after it, in line; the
+        flags, and so the IRQ line that the last flag or mask change set, stay as they are."""
+        rx = self._rx_fifo
+        if rx:
+            del rx[0]
+            v = self._values
+            tx_level = len(self._tx_fifo)
+            v[STATUS] = (v[STATUS] & STATUS_FLAGS | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY)
+                         | (tx_level >= FIFO_DEPTH))
+            v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
 
     def rx_payload_width(self) -> int:
         if not self._config().features & r.EN_DPL:

@@ -1,6 +1,7 @@
 """The nRF24L01's in-line paths hold to the general ones they stand for: a received payload's
 store sets STATUS, FIFO_STATUS and the IRQ pin as the append followed by ``_refresh`` with RX_DR
-does (nrf24l01.md §2.9 STATUS and the masks in CONFIG, §2.13 FIFO_STATUS)."""
+does, a STATUS flag clear and a payload pop as the change followed by ``_refresh`` do, from any
+state a change leaves (nrf24l01.md §2.9 STATUS and the masks in CONFIG, §2.13 FIFO_STATUS)."""
 
 from __future__ import annotations
 
@@ -42,3 +43,33 @@ def test_store_sets_what_the_append_and_refresh_set(config, flags, tx, rx, reuse
     assert fast.chip.irq_level == general.chip.irq_level
     assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
     assert fast.chip.stats == general.chip.stats
+
+
+@given(st.integers(0, 0x7F), st.sampled_from([0, 0x10, 0x20, 0x30, 0x40, 0x70]),
+       st.integers(0, regs.FIFO_DEPTH), st.lists(st.integers(0, 5), max_size=3),
+       st.booleans(), st.integers(0, 0x7F))
+def test_status_clear_sets_what_the_clear_and_refresh_set(config, flags, tx, rx, reuse, clear):
+    fast = _radio_in(config, flags, tx, rx, reuse)
+    general = _radio_in(config, flags, tx, rx, reuse)
+    fast.chip.write_register_bytes(regs.STATUS, 0, bytes([clear]))
+    general.chip.regs.values[regs.STATUS] &= ~(clear & regs.STATUS_FLAGS)
+    general.chip._refresh()
+    assert fast.chip.regs.values == general.chip.regs.values
+    assert fast.chip.irq_level == general.chip.irq_level
+    assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
+
+
+@given(st.integers(0, 0x7F), st.sampled_from([0, 0x10, 0x20, 0x30, 0x40, 0x70]),
+       st.integers(0, regs.FIFO_DEPTH), st.lists(st.integers(0, 5), max_size=3),
+       st.booleans())
+def test_payload_pop_sets_what_the_pop_and_refresh_set(config, flags, tx, rx, reuse):
+    fast = _radio_in(config, flags, tx, rx, reuse)
+    general = _radio_in(config, flags, tx, rx, reuse)
+    fast.chip.pop_rx_payload()
+    if general.chip._rx_fifo:
+        del general.chip._rx_fifo[0]
+        general.chip._refresh()
+    assert fast.chip.regs.values == general.chip.regs.values
+    assert fast.chip._rx_fifo == general.chip._rx_fifo
+    assert fast.chip.irq_level == general.chip.irq_level
+    assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
