@@ -529,10 +529,18 @@ class NRF24L01(RegisterChip):
         if len(self._tx_fifo) >= r.FIFO_DEPTH:
             self.report(f"payload write 0x{cmd:02X} with the TX FIFO full discarded")
             return
-        self._tx_fifo.append(TxEntry(data, no_ack, pipe))
+        tx = self._tx_fifo
+        tx.append(TxEntry(data, no_ack, pipe))
         if pipe is None:
             self._reuse = False
-        self._refresh()
+        # what _refresh does after the upload, in line: no flag changes, so the IRQ line that
+        # the last flag or mask change set stays as it is
+        v = self._values
+        rx = self._rx_fifo
+        tx_level = len(tx)
+        v[STATUS] = (v[STATUS] & STATUS_FLAGS | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY)
+                     | (tx_level >= FIFO_DEPTH))
+        v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
         if self._phase == _STANDBY_II:
             self._leave_standby()  # CE held high: the upload starts TX when CSN rises (§3.2)
 

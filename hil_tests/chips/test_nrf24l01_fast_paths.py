@@ -1,7 +1,7 @@
 """The nRF24L01's in-line paths hold to the general ones they stand for: a received payload's
-store sets STATUS, FIFO_STATUS and the IRQ pin as the append followed by ``_refresh`` with RX_DR
-does, a STATUS flag clear and a payload pop as the change followed by ``_refresh`` do, from any
-state a change leaves (nrf24l01.md §2.9 STATUS and the masks in CONFIG, §2.13 FIFO_STATUS)."""
+store, a STATUS flag clear, a payload pop and a payload upload set STATUS, FIFO_STATUS and the IRQ
+pin as the change followed by ``_refresh`` does, from any state a change leaves (nrf24l01.md
+§2.9 STATUS and the masks in CONFIG, §2.13 FIFO_STATUS)."""
 
 from __future__ import annotations
 
@@ -71,5 +71,23 @@ def test_payload_pop_sets_what_the_pop_and_refresh_set(config, flags, tx, rx, re
         general.chip._refresh()
     assert fast.chip.regs.values == general.chip.regs.values
     assert fast.chip._rx_fifo == general.chip._rx_fifo
+    assert fast.chip.irq_level == general.chip.irq_level
+    assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
+
+
+@given(st.integers(0, 0x7F), st.sampled_from([0, 0x10, 0x20, 0x30, 0x40, 0x70]),
+       st.integers(0, regs.FIFO_DEPTH - 1), st.lists(st.integers(0, 5), max_size=3),
+       st.booleans(), st.binary(min_size=1, max_size=32))
+def test_payload_upload_sets_what_the_upload_and_refresh_set(config, flags, tx, rx, reuse,
+                                                            payload):
+    fast = _radio_in(config & ~regs.PWR_UP, flags, tx, rx, reuse)
+    general = _radio_in(config & ~regs.PWR_UP, flags, tx, rx, reuse)
+    fast.chip.load_payload(regs.W_TX_PAYLOAD, payload)
+    general.chip._tx_fifo.append(TxEntry(payload))
+    general.chip._reuse = False
+    general.chip._refresh()
+    assert fast.chip.regs.values == general.chip.regs.values
+    assert [e.payload for e in fast.chip._tx_fifo] == [e.payload for e in general.chip._tx_fifo]
+    assert fast.chip._reuse is general.chip._reuse is False
     assert fast.chip.irq_level == general.chip.irq_level
     assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
