@@ -723,10 +723,22 @@ class NRF24L01(RegisterChip):
         entry = self._tx_entry
         self._tx_entry = None
         fifo = self._tx_fifo
-        if not self._reuse and fifo and fifo[0] is entry:
+        reuse = self._reuse
+        if not reuse and fifo and fifo[0] is entry:
             del fifo[0]
         self._phase = _STANDBY_I
-        self._refresh(raised=r.TX_DS)
+        # what _refresh(raised=TX_DS) does, in line
+        v = self._values
+        rx = self._rx_fifo
+        tx_level = len(fifo)
+        flags = (v[STATUS] | r.TX_DS) & STATUS_FLAGS
+        v[STATUS] = flags | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY) | (tx_level >= FIFO_DEPTH)
+        v[FIFO_STATUS] = _FIFO_STATUS[reuse][tx_level][len(rx)]
+        level = 0 if flags & ~v[CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
+        if level != self._irq_level:
+            self._irq_level = level
+            if self._irq_pin is not None:
+                self._irq_pin.drive(level)
         if self._ce:
             self._leave_standby()
         else:  # what _leave_standby does with CE low, without the call

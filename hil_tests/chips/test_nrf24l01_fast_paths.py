@@ -1,7 +1,7 @@
 """The nRF24L01's in-line paths hold to the general ones they stand for: a received payload's
-store, a STATUS flag clear, a payload pop and a payload upload set STATUS, FIFO_STATUS and the IRQ
-pin as the change followed by ``_refresh`` does, from any state a change leaves (nrf24l01.md
-§2.9 STATUS and the masks in CONFIG, §2.13 FIFO_STATUS)."""
+store, a STATUS flag clear, a payload pop, a payload upload and a TX done set STATUS, FIFO_STATUS
+and the IRQ pin as the change followed by ``_refresh`` does, from any state a change leaves
+(nrf24l01.md §2.9 STATUS and the masks in CONFIG, §2.13 FIFO_STATUS)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from emulator.chips import nrf24l01_regs as regs
-from emulator.chips.nrf24l01 import TxEntry
+from emulator.chips.nrf24l01 import _STANDBY_I, TxEntry
 from emulator.clock import VirtualClock
 from hil_tests.chips.test_nrf24l01_rig import ScriptedMedium, make_radio
 
@@ -89,5 +89,28 @@ def test_payload_upload_sets_what_the_upload_and_refresh_set(config, flags, tx, 
     assert fast.chip.regs.values == general.chip.regs.values
     assert [e.payload for e in fast.chip._tx_fifo] == [e.payload for e in general.chip._tx_fifo]
     assert fast.chip._reuse is general.chip._reuse is False
+    assert fast.chip.irq_level == general.chip.irq_level
+    assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
+
+
+@given(st.integers(0, 0x7F), st.sampled_from([0, 0x10, 0x20, 0x30, 0x40, 0x70]),
+       st.integers(0, regs.FIFO_DEPTH), st.lists(st.integers(0, 5), max_size=3),
+       st.booleans(), st.booleans())
+def test_tx_done_sets_what_the_fifo_step_and_refresh_set(config, flags, tx, rx, reuse, head):
+    fast = _radio_in(config, flags, tx, rx, reuse)
+    general = _radio_in(config, flags, tx, rx, reuse)
+    for radio in (fast, general):  # the entry sent: the FIFO's head, or a reused one
+        chip = radio.chip
+        chip._tx_entry = chip._tx_fifo[0] if head and chip._tx_fifo else TxEntry(b"\x05")
+    fast.chip._tx_done()
+    chip = general.chip
+    if not chip._reuse and chip._tx_fifo and chip._tx_fifo[0] is chip._tx_entry:
+        del chip._tx_fifo[0]
+    chip._tx_entry = None
+    chip._phase = _STANDBY_I
+    chip._refresh(raised=regs.TX_DS)
+    assert fast.chip.regs.values == general.chip.regs.values
+    assert len(fast.chip._tx_fifo) == len(general.chip._tx_fifo)
+    assert fast.chip.mode == general.chip.mode == "standby_i"
     assert fast.chip.irq_level == general.chip.irq_level
     assert (fast.irq.value, fast.irq.edges) == (general.irq.value, general.irq.edges)
