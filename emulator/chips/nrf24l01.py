@@ -650,20 +650,21 @@ class NRF24L01(RegisterChip):
         if entry is None:
             self._phase = _STANDBY_II
             return
-        self._start_tx(entry, now, by_ce)
-
-    # -- PTX --------------------------------------------------------------------------------------
-    def _start_tx(self, entry: TxEntry, now: int, by_ce: bool) -> None:
+        # a transmit sequence starts: TX settling, then the packet on air (_schedule_air's
+        # steps, in line)
         self._phase = _PTX
         self._tx_entry = entry
         self._tx_pulse_rise_ns = self._ce_rise_ns if by_ce else None
         if entry.pid is None:  # PID counts new payloads, not retransmissions (§4.1)
             entry.pid = self._next_pid
             self._next_pid = (self._next_pid + 1) & 3
-        self._values[r.OBSERVE_TX] &= 0xF0  # ARC_CNT restarts with each transmit sequence
+        v[r.OBSERVE_TX] &= 0xF0  # ARC_CNT restarts with each transmit sequence
         self._awaiting_ack = False
-        self._schedule_air(now + T_STBY2A_NS)
+        at_ns = self._air_start_ns = now + T_STBY2A_NS
+        self._air_end_ns = _NEVER
+        self._timer = self.clock.schedule_at(at_ns, self._air_start)
 
+    # -- PTX --------------------------------------------------------------------------------------
     def _schedule_air(self, at_ns: int) -> None:
         self._air_start_ns = at_ns
         self._air_end_ns = _NEVER
