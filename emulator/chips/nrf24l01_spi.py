@@ -18,6 +18,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from . import nrf24l01_regs as r
+from .nrf24l01_regs import REGISTER_MASK, STATUS
 
 if TYPE_CHECKING:
     from ..clock import VirtualClock
@@ -147,9 +148,9 @@ class NRF24L01Port:
             self.spi_deselect()
             return miso
         cmd = data[0]
-        status = _BYTES[self._values[r.STATUS]]
+        status = _BYTES[self._values[STATUS]]
         if kind <= _LAST_READ:  # the register or the payload, 0x00 past its end
-            out = (chip.register_bytes(cmd & r.REGISTER_MASK) if kind == _READ
+            out = (chip.register_bytes(cmd & REGISTER_MASK) if kind == _READ
                    else chip.rx_head_payload())
             missing = n - 1 - len(out)
             miso = (status + out + _zeros(missing) if missing > 0
@@ -163,7 +164,7 @@ class NRF24L01Port:
             self._too_fast(end_ns)
             self._x_start = None
         if kind == _WRITE_REG:
-            chip.write_register_bytes(cmd & r.REGISTER_MASK, 0, data[1:])
+            chip.write_register_bytes(cmd & REGISTER_MASK, 0, data[1:])
         elif kind == _WRITE_PAYLOAD:
             chip.load_payload(cmd, data[1:])
         elif kind == _READ_PAYLOAD:
