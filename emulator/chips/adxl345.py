@@ -684,30 +684,13 @@ class ADXL345(SensorChip):
             self._refresh_status()
         return bytes(out), addr
 
-    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
-        """A data register read in an access of its own ends a data read (section 5.3): what
-        :meth:`read_block`'s one-register path and then :meth:`end_access` do, in one step,
-        with :meth:`sync`'s test for a span before ``_quiet_until_ns`` made in line (the
-        per-register sample's reads mostly come between two samples)."""
-        if DATAX0 <= addr <= DATAZ1:
-            now = self.clock.now_ns
-            if now < self._quiet_until_ns and self.time_filter is None:
-                self._synced_ns = now  # what sync does for a span that changes nothing
-            else:
-                self.sync()
-            value = self._data[addr - DATAX0]
-            if self.fifo.mode == BYPASS and not (self._ready or self._lost):
-                self._data_touched = False  # what _data_read_done does with nothing to clear
-            else:
-                self._data_read_done()
-            return ONE_BYTE[value], addr + 1 if increment else addr
-        return super().read_single(addr, increment)
-
     def read_singles(self, registers: tuple[tuple[int, bool], ...], clock: VirtualClock,
                      start_ns: int, instants: tuple[tuple[int, int], ...], horizon_ns: int
                      ) -> tuple[bytes, int]:
-        """The run of :meth:`read_single` calls, its data register reads in line (the same
-        steps as :meth:`read_single` takes for them)."""
+        """The run of :meth:`read_single` calls, its data register reads in line: what
+        :meth:`read_block` of one byte and :meth:`end_access` do for them, with :meth:`sync`'s
+        test for a span before ``_quiet_until_ns`` made in line (the per-register sample's
+        reads mostly come between two samples)."""
         out = bytearray()
         fifo = self.fifo
         after = 0

@@ -202,8 +202,8 @@ class RegisterChip:
 
     def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
         """A one-register read that is an access of its own (an IIC transaction reading one
-        byte): :meth:`read_block` of the one byte, then :meth:`end_access`. Chips whose data
-        registers have a cheaper equivalent override it for them."""
+        byte): :meth:`read_block` of the one byte, then :meth:`end_access`. (The sensor chips take
+        their data registers cheaper inside a run of them, in :meth:`read_singles`.)"""
         data = self.read_block(addr, 1, increment)
         self.end_access()
         return data

@@ -242,28 +242,13 @@ class HMC5883L(SensorChip):
             self.report(f"read of invalid address(es) {_hex_list(invalid)} returns 0x00 (§2)")
         return bytes(out), addr
 
-    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
-        """A data register read alone: :meth:`read_block`'s one-register path (the part has
-        no end-of-access rule; its block flags matter only between the bytes of one read),
-        with :meth:`sync` for a span before ``_quiet_until_ns`` made in line (the
-        per-register sample's reads mostly come between two results)."""
-        if ds.DATA_FIRST <= addr <= ds.DATA_LAST:
-            now = self.clock.now_ns
-            if now < self._quiet_until_ns and self.time_filter is None:
-                self._synced_ns = now  # what sync does for a span that changes nothing
-                pin = self._drdy
-                if pin is not None and pin.has_listeners:
-                    self._arm_pin()
-            else:
-                self.sync()
-            return ONE_BYTE[self._read_data_byte(addr - ds.DATA_FIRST)], addr + 1
-        return super().read_single(addr, increment)
-
     def read_singles(self, registers: tuple[tuple[int, bool], ...], clock: VirtualClock,
                      start_ns: int, instants: tuple[tuple[int, int], ...], horizon_ns: int
                      ) -> tuple[bytes, int]:
-        """The run of :meth:`read_single` calls, its data register reads in line (the same
-        steps as :meth:`read_single` takes for them)."""
+        """The run of :meth:`read_single` calls, its data register reads in line: what
+        :meth:`read_block` of one byte and :meth:`end_access` do for them, with :meth:`sync`'s
+        test for a span before ``_quiet_until_ns`` made in line (the per-register sample's
+        reads mostly come between two samples)."""
         out = bytearray()
         read_data = self._read_data_byte
         first, last = ds.DATA_FIRST, ds.DATA_LAST

@@ -585,25 +585,13 @@ class L3G4200D(SensorChip):
     def write_register(self, addr: int, value: int) -> None:
         self.write_block(addr, ONE_BYTE[value & 0xFF], False)
 
-    def read_single(self, addr: int, increment: bool) -> tuple[bytes, int]:
-        """An OUT register read alone: :meth:`read_block`'s one-register path (the part has no
-        end-of-access rule), with :meth:`sync`'s test for a span before ``_quiet_until_ns``
-        made in line (the per-register sample's reads mostly come between two samples)."""
-        if OUT_X_L <= addr <= OUT_Z_H:
-            now = self.clock.now_ns
-            if now < self._quiet_until_ns and self.time_filter is None:
-                self._synced_ns = now  # what sync does for a span that changes nothing
-            else:
-                self.sync()
-            value = self._read_out_byte(addr)
-            return ONE_BYTE[value], self.next_address(addr, True) if increment else addr
-        return super().read_single(addr, increment)
-
     def read_singles(self, registers: tuple[tuple[int, bool], ...], clock: VirtualClock,
                      start_ns: int, instants: tuple[tuple[int, int], ...], horizon_ns: int
                      ) -> tuple[bytes, int]:
-        """The run of :meth:`read_single` calls, its OUT register reads in line (the same
-        steps as :meth:`read_single` takes for them)."""
+        """The run of :meth:`read_single` calls, its OUT register reads in line: what
+        :meth:`read_block` of one byte does for them (the part has no end-of-access rule), with
+        :meth:`sync`'s test for a span before ``_quiet_until_ns`` made in line (the
+        per-register sample's reads mostly come between two samples)."""
         out = bytearray()
         read_out = self._read_out_byte
         after = 0
