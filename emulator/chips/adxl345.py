@@ -34,7 +34,6 @@ from .adxl345_format import (
     WAKEUP_PERIOD_NS,
     OutputFormat,
     odr_hz,
-    pack_data,
     period_ns,
 )
 from .adxl345_map import (
@@ -337,38 +336,11 @@ class ADXL345(SensorChip):
             cz = lo if cz < lo else hi if cz > hi else cz
             return cx + o0, cy + o1, cz + o2
 
-        # the six DATA bytes of one sample where no detector looks at its counts:
-        # encode(*counts(...)) in one function, the same operations in the same order
-        shift, code_lo, code_hi, keep, left = self.format.encoding()
-        pack = pack_data
+        encode = self._encode  # the DATA bytes of a sample no detector looks at
 
         def data(t_ns: int, self_test_level: int, noise: NoiseStream,
                  sigma: tuple[float, float]) -> bytes:
-            fx, fy, fz = world_input.at(t_ns)
-            x = m0 * fx + m1 * fy + m2 * fz + b0
-            y = m3 * fx + m4 * fy + m5 * fz + b1
-            z = m6 * fx + m7 * fy + m8 * fz + b2
-            if self_test_level:
-                x += self_test_level * s0
-                y += self_test_level * s1
-                z += self_test_level * s2
-            if noisy:
-                nx, ny, nz = noise.next3()
-                sxy, sz = sigma
-                x += sxy * nx
-                y += sxy * ny
-                z += sz * nz
-            cx = floor(x + 0.5)
-            cy = floor(y + 0.5)
-            cz = floor(z + 0.5)
-            cx = (lo if cx < lo else hi if cx > hi else cx) + o0 >> shift
-            cy = (lo if cy < lo else hi if cy > hi else cy) + o1 >> shift
-            cz = (lo if cz < lo else hi if cz > hi else cz) + o2 >> shift
-            cx = code_lo if cx < code_lo else code_hi if cx > code_hi else cx
-            cy = code_lo if cy < code_lo else code_hi if cy > code_hi else cy
-            cz = code_lo if cz < code_lo else code_hi if cz > code_hi else cz
-            return pack(((cx & keep) << left) & 0xFFFF, ((cy & keep) << left) & 0xFFFF,
-                        ((cz & keep) << left) & 0xFFFF)
+            return encode(*counts(t_ns, self_test_level, noise, sigma))
 
         self._counts = counts
         self._data_of = data

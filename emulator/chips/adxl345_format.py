@@ -40,7 +40,7 @@ def odr_hz(code: int) -> float:
     return 3200.0 / (1 << (15 - code))
 
 
-pack_data = struct.Struct("<HHH").pack  # the DATA registers: three little-endian words
+_PACK = struct.Struct("<HHH").pack
 
 
 @dataclass(frozen=True)
@@ -102,14 +102,12 @@ class OutputFormat:
             c <<= 16 - self.bits
         return c & 0xFFFF
 
-    def encoding(self) -> tuple[int, int, int, int, int]:
-        """What :meth:`encoder` applies: (shift, code_min, code_max, LSB mask, left shift)."""
-        return (self.shift, self.code_min, self.code_max, ~1 if self.lsb_zero else ~0,
-                16 - self.bits if self.justify_left else 0)
-
     def encoder(self):
         """A fast ``(cx, cy, cz) -> bytes`` for this format (the six DATA bytes)."""
-        shift, lo, hi, keep, left = self.encoding()
+        shift = self.shift
+        lo, hi = self.code_min, self.code_max
+        keep = ~1 if self.lsb_zero else ~0
+        left = 16 - self.bits if self.justify_left else 0
 
         def encode(cx: int, cy: int, cz: int) -> bytes:
             cx >>= shift
@@ -118,7 +116,7 @@ class OutputFormat:
             cx = lo if cx < lo else hi if cx > hi else cx
             cy = lo if cy < lo else hi if cy > hi else cy
             cz = lo if cz < lo else hi if cz > hi else cz
-            return pack_data(((cx & keep) << left) & 0xFFFF, ((cy & keep) << left) & 0xFFFF,
+            return _PACK(((cx & keep) << left) & 0xFFFF, ((cy & keep) << left) & 0xFFFF,
                          ((cz & keep) << left) & 0xFFFF)
 
         return encode
