@@ -55,6 +55,7 @@ from emulator.seeds import check_seed
 from emulator.soft_i2c import AlientekDelays, transaction_ps
 from hil import costs
 from hil.chain import Chain, boot_chain, build_chain
+from hil.paper import PAPER as PAPER_FIGURES
 from hil.profiles import (
     GRADIENTS,
     I2C_CHOICES,
@@ -79,11 +80,10 @@ MAX_RETRIES = 15  # SETUP_RETR.ARC (nrf24l01.md 2.6)
 PAPER_DISTANCE_M = 100.0  # the paper's first loss-test distance (paper/NOTES.md section 7)
 FLOAT_CHOICES = ("single", "double")
 
-# The paper's reported figures (paper/NOTES.md section 7), the targets the audit compares its
-# measurements with; no model uses them.
-PAPER_ACQUISITION_MS = 6.2
-PAPER_ATTITUDE_MS = 0.96
-PAPER_RATE_HZ = 100.0
+# The paper's reported figures, the targets the audit compares its measurements with
+PAPER_ACQUISITION_MS = PAPER_FIGURES["acquisition_ms"]
+PAPER_ATTITUDE_MS = PAPER_FIGURES["fusion_ms"]
+PAPER_RATE_HZ = PAPER_FIGURES["frame_rate_hz"]
 
 PART_AT = {address: part for part, address, _ in SENSOR_PARTS.values()}
 ROUTINE_LABELS = {
@@ -780,8 +780,9 @@ def profiles_table(frames: int = TABLE_FRAMES) -> str:
                      _pct(a.acquisition_ms, PAPER_ACQUISITION_MS), f"{a.fusion_ms:.3f}",
                      _pct(a.fusion_ms, PAPER_ATTITUDE_MS), f"{a.radio_ms:.2f}",
                      f"{a.busy_ms:.2f}", f"{a.slack_ms:.2f}"])
-    return "\n".join(_table(("profile", "hypotheses", "IIC master", "acquisition ms", "vs 6.2",
-                             "attitude ms", "vs 0.96", "radio ms", "busy ms", "slack ms"),
+    return "\n".join(_table(("profile", "hypotheses", "IIC master", "acquisition ms",
+                             f"vs {PAPER_ACQUISITION_MS:g}", "attitude ms",
+                             f"vs {PAPER_ATTITUDE_MS:g}", "radio ms", "busy ms", "slack ms"),
                             rows))
 
 

@@ -18,14 +18,7 @@ import numpy as np
 
 from hil import plots, stats
 from hil.bench import AXES, BenchResult, PhaseResult
-
-# The paper's figures (NOTES.md section 7), printed beside ours; they are never used to compute.
-PAPER = {
-    "static": {"pitch": (0.317, -0.152), "roll": (0.315, -0.151), "yaw": (1.392, 14.939)},
-    "vibration": {"pitch": (0.530, -0.346), "roll": (0.591, -0.097), "yaw": (1.657, 13.715)},
-    "acquisition_ms": 6.2, "fusion_ms": 0.96, "frame_rate_hz": 100.0,
-    "radio_loss": {100.0: 0.007, 200.0: 0.019},
-}
+from hil.paper import PAPER
 
 
 def phase_by_name(result: BenchResult, name: str) -> PhaseResult | None:

@@ -1,12 +1,12 @@
 """Agreement with the paper where the physics says the emulation should agree.
 
 Each test runs on the quick bench (default suite) and on the whole paper bench (``long``), both
-at seed 0. The paper's figures come from ``hil.report.PAPER``, the one place they are written.
+at seed 0. The paper's figures come from ``hil.paper.PAPER``, the one place they are written.
 """
 
 import pytest
 
-from hil.report import PAPER
+from hil.paper import PAPER
 
 from .budget import AXES, tracking_budget
 
