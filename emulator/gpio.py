@@ -53,14 +53,7 @@ class Pin:
             self.misuse.report(self.clock.now_ns, self.name,
                                "write to a pin configured as input is ignored")
             return
-        # what drive(level) does, in line: the firmware's every output write (CE pulses)
-        level = 1 if level else 0
-        if level == self._level:
-            return
-        self._level = level
-        self.edges += 1
-        for callback in self._by_edge[level]:
-            callback(self, level)
+        self.drive(level)
 
     def set_direction(self, direction: str) -> None:
         check_choice("direction", direction, ("in", "out"))
