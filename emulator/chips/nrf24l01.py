@@ -292,15 +292,8 @@ class NRF24L01(RegisterChip):
     def write_register_bytes(self, addr: int, offset: int, data: bytes) -> None:
         """W_REGISTER data bytes ``offset``.. of one frame (LSByte first)."""
         if addr == STATUS and offset == 0 and len(data) == 1 and not data[0] & 0x80:
-            # the W1C flags (§2.9): what _refresh does after the clear, in line; the FIFO bits
-            # of STATUS and FIFO_STATUS stay as the last FIFO change's _refresh left them
-            v = self._values
-            status = v[STATUS] = v[STATUS] & ~(data[0] & STATUS_FLAGS)
-            level = 0 if status & STATUS_FLAGS & ~v[CONFIG] else 1
-            if level != self._irq_level:
-                self._irq_level = level
-                if self._irq_pin is not None:
-                    self._irq_pin.drive(level)
+            self._values[STATUS] &= ~(data[0] & STATUS_FLAGS)  # the W1C flags (§2.9)
+            self._refresh()
             return
         reg = self.register_map.by_addr[addr]
         width = reg.width if reg is not None else 1
@@ -484,16 +477,9 @@ class NRF24L01(RegisterChip):
         return self._rx_fifo[0][1]
 
     def pop_rx_payload(self) -> None:
-        """The payload read is taken off the RX FIFO: what _refresh does after it, in line; the
-        flags, and so the IRQ line that the last flag or mask change set, stay as they are."""
-        rx = self._rx_fifo
-        if rx:
-            del rx[0]
-            v = self._values
-            tx_level = len(self._tx_fifo)
-            v[STATUS] = (v[STATUS] & STATUS_FLAGS | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY)
-                         | (tx_level >= FIFO_DEPTH))
-            v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
+        if self._rx_fifo:
+            del self._rx_fifo[0]
+            self._refresh()
 
     def rx_payload_width(self) -> int:
         if not self._config().features & r.EN_DPL:
@@ -529,18 +515,10 @@ class NRF24L01(RegisterChip):
         if len(self._tx_fifo) >= r.FIFO_DEPTH:
             self.report(f"payload write 0x{cmd:02X} with the TX FIFO full discarded")
             return
-        tx = self._tx_fifo
-        tx.append(TxEntry(data, no_ack, pipe))
+        self._tx_fifo.append(TxEntry(data, no_ack, pipe))
         if pipe is None:
             self._reuse = False
-        # what _refresh does after the upload, in line: no flag changes, so the IRQ line that
-        # the last flag or mask change set stays as it is
-        v = self._values
-        rx = self._rx_fifo
-        tx_level = len(tx)
-        v[STATUS] = (v[STATUS] & STATUS_FLAGS | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY)
-                     | (tx_level >= FIFO_DEPTH))
-        v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
+        self._refresh()
         if self._phase == _STANDBY_II:
             self._leave_standby()  # CE held high: the upload starts TX when CSN rises (§3.2)
 
@@ -650,8 +628,7 @@ class NRF24L01(RegisterChip):
         if entry is None:
             self._phase = _STANDBY_II
             return
-        # a transmit sequence starts: TX settling, then the packet on air (_schedule_air's
-        # steps, in line)
+        # a transmit sequence starts: TX settling, then the packet on air
         self._phase = _PTX
         self._tx_entry = entry
         self._tx_pulse_rise_ns = self._ce_rise_ns if by_ce else None
@@ -660,9 +637,7 @@ class NRF24L01(RegisterChip):
             self._next_pid = (self._next_pid + 1) & 3
         v[r.OBSERVE_TX] &= 0xF0  # ARC_CNT restarts with each transmit sequence
         self._awaiting_ack = False
-        at_ns = self._air_start_ns = now + T_STBY2A_NS
-        self._air_end_ns = _NEVER
-        self._timer = self.clock.schedule_at(at_ns, self._air_start)
+        self._schedule_air(now + T_STBY2A_NS)
 
     # -- PTX --------------------------------------------------------------------------------------
     def _schedule_air(self, at_ns: int) -> None:
@@ -724,26 +699,11 @@ class NRF24L01(RegisterChip):
         entry = self._tx_entry
         self._tx_entry = None
         fifo = self._tx_fifo
-        reuse = self._reuse
-        if not reuse and fifo and fifo[0] is entry:
+        if not self._reuse and fifo and fifo[0] is entry:
             del fifo[0]
         self._phase = _STANDBY_I
-        # what _refresh(raised=TX_DS) does, in line
-        v = self._values
-        rx = self._rx_fifo
-        tx_level = len(fifo)
-        flags = (v[STATUS] | r.TX_DS) & STATUS_FLAGS
-        v[STATUS] = flags | (rx[0][0] << 1 if rx else _RX_P_NO_EMPTY) | (tx_level >= FIFO_DEPTH)
-        v[FIFO_STATUS] = _FIFO_STATUS[reuse][tx_level][len(rx)]
-        level = 0 if flags & ~v[CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
-        if level != self._irq_level:
-            self._irq_level = level
-            if self._irq_pin is not None:
-                self._irq_pin.drive(level)
-        if self._ce:
-            self._leave_standby()
-        else:  # what _leave_standby does with CE low, without the call
-            self._phase = _STANDBY_I
+        self._refresh(raised=r.TX_DS)
+        self._leave_standby()
 
     def _receive_ack(self, packet: AirPacket, bits: bytes) -> None:
         cfg = self._settings or self._config()
@@ -800,21 +760,9 @@ class NRF24L01(RegisterChip):
         self._phase = _STANDBY_I
 
     def _store(self, pipe: int, payload: bytes) -> None:
-        """A received payload into the RX FIFO with RX_DR: what ``_refresh(raised=RX_DR)``
-        does after the append, in line (the FIFO holds this payload, so it is not empty)."""
-        rx = self._rx_fifo
-        rx.append((pipe, payload))
+        self._rx_fifo.append((pipe, payload))
         self.stats.received += 1
-        v = self._values
-        tx_level = len(self._tx_fifo)
-        flags = (v[STATUS] | r.RX_DR) & STATUS_FLAGS
-        v[STATUS] = flags | rx[0][0] << 1 | (tx_level >= FIFO_DEPTH)
-        v[FIFO_STATUS] = _FIFO_STATUS[self._reuse][tx_level][len(rx)]
-        level = 0 if flags & ~v[CONFIG] else 1  # masks are the same bits in CONFIG (§2.9)
-        if level != self._irq_level:
-            self._irq_level = level
-            if self._irq_pin is not None:
-                self._irq_pin.drive(level)
+        self._refresh(raised=r.RX_DR)
 
     def _schedule_ack(self, pipe: int, pid: int) -> None:
         now = self.clock.now_ns
