@@ -373,8 +373,7 @@ class NRF24L01Driver:
             self.write_register(_STATUS, _TX_DS | _MAX_RT)
             self.command(_FLUSH_TX)
             self.command(_W_TX_PAYLOAD_NOACK if no_ack else _W_TX_PAYLOAD, data)
-        timing = self._tx_timing.get(len(data))  # (what _timing looks up first, in line)
-        expected_us, budget_ns = timing if timing is not None else self._timing(len(data))
+        expected_us, budget_ns = self._timing(len(data))
         deadline = start + budget_ns
         self.ce.value = 1
         delay.delay_us(T_HCE_US)

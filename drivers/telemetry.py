@@ -112,9 +112,6 @@ MAX_FRAME_PAYLOAD = 32
 CRC16_INIT = 0xFFFF
 
 
-_crc_hqx = binascii.crc_hqx
-
-
 def frame_crc(data: bytes | bytearray) -> int:
     """CRC-16-CCITT (0x1021, init 0xFFFF, MSB first, no final XOR); 0x29B1 for b"123456789"."""
     return binascii.crc_hqx(data, CRC16_INIT)
@@ -126,7 +123,7 @@ def encode_frame(seq: int, payload: bytes) -> bytes:
         raise ValueError(f"payload length={len(payload)} is not allowed: at most "
                          f"{MAX_FRAME_PAYLOAD} bytes")
     head = FRAME_HEADER.pack(FRAME_SYNC, len(payload), seq % SEQ_MODULUS) + payload
-    return head + FRAME_CRC.pack(_crc_hqx(head[2:], CRC16_INIT))  # frame_crc, in line
+    return head + FRAME_CRC.pack(frame_crc(head[2:]))
 
 
 class FrameEncoder:

@@ -163,8 +163,7 @@ class VirtualClock:
                 self._follow_wall(time_ns)
             self.now_ns = time_ns
             callback(*args)
-        # (_update_horizon, in line)
-        self.horizon_ns = -1 if self._realtime else queue[0][0] if queue else NO_EVENT_NS
+        self._update_horizon()
 
     # -- real time ------------------------------------------------------------------------------
     def set_realtime(self, enabled: bool, factor: float = 1.0) -> None:

@@ -19,12 +19,10 @@ import errno
 import os
 import termios
 import tty
-from binascii import crc_hqx
 from collections.abc import Iterator
 from typing import NamedTuple, Protocol
 
 from drivers.telemetry import (
-    CRC16_INIT,
     FRAME_CRC,
     FRAME_HEADER,
     FRAME_OVERHEAD,
@@ -32,6 +30,7 @@ from drivers.telemetry import (
     MAX_FRAME_PAYLOAD,
     SEQ_MODULUS,
     Telemetry,
+    frame_crc,
     unpack_telemetry,
 )
 from emulator.errors import ConfigError
@@ -178,15 +177,12 @@ class FrameDecoder:
                 pos = start + 1
                 continue
             body_end = end - _CRC_SIZE
-            # the little-endian CRC and SEQ fields (FRAME_CRC, FRAME_HEADER) read as bytes
-            # (frame_crc is crc_hqx from CRC16_INIT: called here without its own frame)
-            if crc_hqx(buf[start + 2:body_end], CRC16_INIT) != \
-                    buf[body_end] | buf[body_end + 1] << 8:
+            if frame_crc(buf[start + 2:body_end]) != FRAME_CRC.unpack_from(buf, body_end)[0]:
                 self.corrupt += 1
                 skipped += 1
                 pos = start + 1
                 continue
-            seq = buf[start + 3] | buf[start + 4] << 8
+            seq = FRAME_HEADER.unpack_from(buf, start)[2]
             frames.append(_new_tuple(Frame, (seq, bytes(buf[start + _HEADER:body_end]))))
             sequence.update(seq)
             good_bytes += end - start

@@ -459,8 +459,7 @@ class ADXL345(SensorChip):
         if not asleep:
             self._lost = self._lost or self._ready or k > 1
             self._ready = True
-        self._data = data  # _show, in line
-        self.regs.values[DATAX0:DATAZ1 + 1] = data
+        self._show(data)
         self._refresh_status()
 
     def _output_sample(self, t: int) -> None:
@@ -489,8 +488,7 @@ class ADXL345(SensorChip):
         if fifo.mode == BYPASS:
             self._lost = self._lost or self._ready
             self._ready = True
-            self._data = data  # _show, in line
-            values[DATAX0:DATAZ1 + 1] = data
+            self._show(data)
         else:
             fifo.push(data)
             head = fifo.entries[0]
