@@ -160,12 +160,13 @@ class ChannelStats:
 
 
 class _Arrival(NamedTuple):
-    """One packet as it reaches one receiver (``end_ns``: the packet's, kept as a field of its
-    own because every later delivery at that receiver compares it). A named tuple, built from
-    its fields' tuple in C (``_new_tuple``): one is made per packet and receiver."""
+    """One packet as it reaches one receiver (``errors``: the bit-error stream of the link from
+    its sender to that receiver; ``end_ns``: the packet's, kept as a field of its own because
+    every later delivery at that receiver compares it). A named tuple, built from its fields'
+    tuple in C (``_new_tuple``): one is made per packet and receiver."""
 
     packet: AirPacket
-    sender: _Node
+    errors: UniformDraws
     power_dbm: float
     end_ns: int
 
@@ -175,9 +176,9 @@ _new_tuple = tuple.__new__
 
 class _Node:
     """An attached radio with what only its location knows: arrivals and foreign occupancy,
-    and the other radios its packets reach with the key of each pair (``peers``: set by
-    :meth:`RadioChannel.attach` for every node whenever a radio is attached, the only change
-    of who is on the channel)."""
+    and the other radios its packets reach, each with the key of the pair and the bit-error
+    stream of the link to it (``peers``: set by :meth:`RadioChannel.attach` for every node
+    whenever a radio is attached, the only change of who is on the channel)."""
 
     __slots__ = ("arrivals", "index", "occupancy", "peers", "radio")
 
@@ -186,7 +187,7 @@ class _Node:
         self.index = index
         self.arrivals: list[_Arrival] = []
         self.occupancy: dict[int, OccupancyProcess] = {}
-        self.peers: tuple[tuple[_Node, tuple[int, int]], ...] = ()
+        self.peers: tuple[tuple[_Node, tuple[int, int], UniformDraws], ...] = ()
 
 
 # Sub-stream keys under the channel's SeedSequence: fading per pair, bit errors per direction,
@@ -276,8 +277,8 @@ class RadioChannel:
         self._nodes.append(node)
         self._node_of[id(radio)] = node
         for each in self._nodes:
-            each.peers = tuple((other, self._pair_key(each, other)) for other in self._nodes
-                               if other is not each)
+            each.peers = tuple((other, self._pair_key(each, other), self._errors_of(each, other))
+                               for other in self._nodes if other is not each)
 
     def _node(self, radio: object, argument: str) -> _Node:
         node = self._node_of.get(id(radio))
@@ -311,6 +312,15 @@ class RadioChannel:
         root = self._seed
         return UniformDraws(np.random.SeedSequence(root.entropy,
                                                    spawn_key=(*root.spawn_key, *key)))
+
+    def _errors_of(self, sender: _Node, receiver: _Node) -> UniformDraws:
+        """The bit-error stream of the link from ``sender`` to ``receiver`` (made once: a new
+        stream draws nothing until its first delivery, so when it is made does not matter)."""
+        link = (sender.index, receiver.index)
+        errors = self._errors.get(link)
+        if errors is None:
+            errors = self._errors[link] = self._draws(_ERRORS, *link)
+        return errors
 
     def _fading_of(self, key: tuple[int, int], rf_channel: int) -> FadingProcess:
         process = self._fading.get(key)
@@ -354,7 +364,7 @@ class RadioChannel:
         rf_channel = packet.rf_channel
         tx_power_dbm = packet.tx_power_dbm
         fading = self._fading
-        for node, key in sender.peers:
+        for node, key, errors in sender.peers:
             distance = self._pair_distance.get(key, self._distance_m)
             if self.faults is not None:
                 for fault in self.faults:
@@ -368,7 +378,7 @@ class RadioChannel:
                 mean = self._mean_rx_power_dbm(tx_power_dbm, distance, rf_channel)
             # (max(gain, 1e-300) as a comparison: the same value, NaN included)
             power = mean + 10.0 * _log10(1e-300 if gain < 1e-300 else gain)
-            arrival = _new_tuple(_Arrival, (packet, sender, power, end_ns))
+            arrival = _new_tuple(_Arrival, (packet, errors, power, end_ns))
             node.arrivals.append(arrival)
             self.clock.call_at(due_ns, self._deliver, node, arrival)
 
@@ -385,10 +395,7 @@ class RadioChannel:
             node.arrivals = [arrivals[1]]
         elif count != 1 or arrivals[0].end_ns <= forget_ns:
             node.arrivals = [a for a in arrivals if a.end_ns > forget_ns]
-        link = (arrival.sender.index, node.index)
-        errors = self._errors.get(link)
-        if errors is None:
-            errors = self._errors[link] = self._draws(_ERRORS, *link)
+        errors = arrival.errors
         total = 8 * len(packet.bits)
         nbits = packet.nbits
         rate = packet.data_rate_bps
