@@ -157,12 +157,12 @@ def test_misuse_of_the_air_raises_config_errors():
         channel.distance_between(stranger, uav)
 
 
-def _run(seed, distance=400.0, extra_radio=False):
+def _run(seed, distance=400.0, extra_radio=False, extra_after=0):
     channel, uav, ground = link(distance, seed=seed)
-    if extra_radio:
-        Recorder("extra").attach_to(channel)
     bits, nbits = _bits()
-    for _ in range(400):
+    for count in range(400):
+        if extra_radio and count == extra_after:
+            Recorder("extra").attach_to(channel)
         channel.transmit(air_packet(uav, channel.clock.now_ns, bits, nbits))
         channel.clock.advance(10_000_000)
     return [(r.bits, r.power_dbm) for r in ground.received]
@@ -175,6 +175,14 @@ def test_same_seed_same_bits_and_powers():
 
 def test_another_radio_does_not_change_an_existing_links_draws():
     assert _run(11) == _run(11, extra_radio=True)
+
+
+def test_a_radio_attached_mid_traffic_continues_the_existing_links_streams():
+    """Attaching rebuilds every node's peers, each with its link's bit-error stream: the
+    streams already drawn from are kept, not started again."""
+    received = _run(11)
+    assert sum(bits != _bits()[0] for bits, _ in received) > 0  # errors drawn before and after
+    assert _run(11, extra_radio=True, extra_after=200) == received
 
 
 def test_seed_may_be_a_generator_or_a_seed_sequence():
