@@ -463,8 +463,8 @@ class NRF24L01Driver:
         """One look at the RX FIFO: the next payload as (pipe, bytes), or None; it never waits
         (what an IRQ handler calls, and :meth:`receive` between its waits)."""
         irq = self.irq
-        if irq is not None and irq.value and not self._rx_more:
-            return None  # IRQ high, and the RX FIFO was empty at the last look
+        if not self._rx_more and irq is not None and irq.value:
+            return None  # the RX FIFO was empty at the last look, and IRQ is high
         # one frame clears RX_DR and shows STATUS as it was (RF24's whatHappened, §6.3); a
         # payload that lands after it sets RX_DR again, so nothing is missed
         status = self.spi.transfer(_WRITE_STATUS[_RX_DR])[0]
