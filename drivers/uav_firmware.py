@@ -243,27 +243,32 @@ class UAVFirmware:
     # -- one frame ------------------------------------------------------------------------------
     def _acquire(self) -> tuple[tuple[tuple, tuple, tuple], tuple[int, int, int], int]:
         plan = self.settings.acquisition
-        clock = self.clock
+        now = self.clock.monotonic_ns
         run = self.compute.run
         status = 0
-        if plan.mag_mode == "single":
+        single = plan.mag_mode == "single"
+        if single:
             self.mag.set_mode("single")  # trigger this frame's conversion
-            triggered = clock.monotonic_ns()
+            triggered = now()
+        wait_for_mag = single and plan.mag_wait
         per_register = plan.read_mode == "single_register"
         means = []
         times = []
-        for index, (name, sensor) in enumerate(zip(SENSORS, (self.accel, self.gyro, self.mag),
-                                                  strict=True)):
-            if name == "mag" and plan.mag_mode == "single" and plan.mag_wait:
-                remaining = HMC5883L_CONVERSION_US - (clock.monotonic_ns() - triggered) / 1000
+        for name, sensor, count in zip(SENSORS, (self.accel, self.gyro, self.mag),
+                                       plan.mean_samples, strict=True):
+            if wait_for_mag and name == "mag":
+                remaining = HMC5883L_CONVERSION_US - (now() - triggered) / 1000
                 if remaining > 0:
                     self.delay.delay_us(remaining)
-            t0 = clock.monotonic_ns()
-            samples, recovered = self._read_with_retry(name, sensor.read_raw_samples,
-                                                       per_register, plan.mean_samples[index])
-            if recovered:
-                status |= Status.BUS_RECOVERED
-            times.append((t0 + clock.monotonic_ns()) // 2)
+            t0 = now()
+            try:
+                samples = sensor.read_raw_samples(count, per_register)
+            except OSError:
+                samples, recovered = self._retry_read(name, sensor.read_raw_samples,
+                                                      per_register, count)
+                if recovered:
+                    status |= Status.BUS_RECOVERED
+            times.append((t0 + now()) // 2)
             if samples is None:
                 status |= FAULT_BITS[name]
                 means.append(None)
@@ -275,21 +280,24 @@ class UAVFirmware:
             means.append(run("mean_filter", mean_filter, samples))
         return (means[0], means[1], means[2]), (times[0], times[1], times[2]), status
 
-    def _read_with_retry(self, name: str,
-                         read_samples: Callable[[int, bool], list[tuple[int, int, int]]],
-                         per_register: bool, count: int) -> tuple[list | None, bool]:
-        """Read ``count`` samples with ``read_samples(count, per_register)``; on a bus error
-        recover the bus and retry (limited)."""
+    def _retry_read(self, name: str,
+                    read_samples: Callable[[int, bool], list[tuple[int, int, int]]],
+                    per_register: bool, count: int) -> tuple[list | None, bool]:
+        """After ``read_samples(count, per_register)`` failed with a bus error: count the error,
+        recover the bus and read again, ``READ_RETRIES`` times at most. Returns the samples
+        (None when every attempt failed) and whether the bus was recovered."""
         recovered = False
-        for attempt in range(READ_RETRIES + 1):
+        for _ in range(READ_RETRIES):
+            self.faults.read_errors[name] += 1
+            if self.bus_recovery is not None:
+                self.bus_recovery.recover()
+                self.faults.recoveries += 1
+                recovered = True
             try:
                 return read_samples(count, per_register), recovered
             except OSError:
-                self.faults.read_errors[name] += 1
-                if attempt < READ_RETRIES and self.bus_recovery is not None:
-                    self.bus_recovery.recover()
-                    self.faults.recoveries += 1
-                    recovered = True
+                pass
+        self.faults.read_errors[name] += 1
         return None, recovered
 
     def _check(self, name: str, value: tuple[float, float, float] | None,
