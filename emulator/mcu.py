@@ -384,8 +384,7 @@ class MCU:
         try:
             return fn(*args)
         finally:
-            ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
-            self.clock.advance(ns)
+            self._spend(ps)
 
     def _run_traced(self, routine: str, ps: int, fn: Callable[..., T], args: tuple) -> T:
         """:meth:`run` with the routine's start and duration appended to ``trace``."""
@@ -394,9 +393,20 @@ class MCU:
         try:
             return fn(*args)
         finally:
-            ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
-            clock.advance(ns)
+            self._spend(ps)
             self.trace.append((routine, start, clock.now_ns - start))
+
+    def _spend(self, ps: int) -> None:
+        """Spend ``ps`` picoseconds on the clock, the part below a nanosecond carried on to the
+        next spend. Time that ends before the clock's horizon is reached by setting ``now_ns``
+        (what :meth:`VirtualClock.advance` itself does first there)."""
+        ns, self._carry_ps = divmod(self._carry_ps + ps, 1000)
+        clock = self.clock
+        target = clock.now_ns + ns
+        if target < clock.horizon_ns:
+            clock.now_ns = target
+        else:
+            clock.advance(ns)
 
     # -- HAL Delay and Clock --------------------------------------------------------------------
     def delay_us(self, us: float) -> None:
@@ -407,13 +417,7 @@ class MCU:
         if not ((kind is float or kind is int) and us >= 0) and (
                 not isinstance(us, _REAL) or isinstance(us, bool) or not us >= 0):
             raise ConfigError("us", us, "a delay >= 0 microseconds")
-        ns, self._carry_ps = divmod(self._carry_ps + round(us * 1e6) + self._delay_call_ps, 1000)
-        clock = self.clock
-        target = clock.now_ns + ns
-        if target < clock.horizon_ns:  # nothing falls due: advance's own first step
-            clock.now_ns = target
-        else:
-            clock.advance(ns)
+        self._spend(round(us * 1e6) + self._delay_call_ps)
 
     def delay_call_ps(self, us: float) -> int:
         """Duration of one ``delay_us(us)`` call in picoseconds (what the bus models sum)."""
