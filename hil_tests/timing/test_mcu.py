@@ -1,6 +1,8 @@
 """The MCU cost model: cycle tables, the Compute/Delay/Clock services, bad configuration."""
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from drivers.hal import Clock, Compute, Delay
 from emulator.clock import VirtualClock
@@ -147,3 +149,31 @@ def test_float_presets_per_core():
 def test_bad_configuration_names_the_argument(kwargs, argument):
     with pytest.raises(ConfigError, match=argument):
         MCU(VirtualClock(), **kwargs)
+
+
+@given(st.lists(st.tuples(st.sampled_from(("run", "delay")), st.floats(0, 50)), max_size=12),
+       st.lists(st.integers(0, 200_000), max_size=4))
+def test_runs_and_delays_spend_what_advance_spends_and_fire_events_at_their_time(steps,
+                                                                                 events):
+    """MCU time reaches the clock by stepping now_ns while nothing falls due, and through
+    VirtualClock.advance otherwise: the clock ends, and every event fires, where a clock
+    advanced by each step's whole nanoseconds (the remainder carried) would have them."""
+    clock, reference = VirtualClock(), VirtualClock()
+    mcu = MCU(clock)
+    mcu.set_costs({"fuse": ROUTINE})
+    fired, expected = [], []
+    for at in events:
+        clock.schedule_at(at, lambda at=at: fired.append((at, clock.now_ns)))
+        reference.schedule_at(at, lambda at=at: expected.append((at, reference.now_ns)))
+    carry = 0
+    for kind, us in steps:
+        if kind == "run":
+            mcu.run("fuse", lambda: None)
+            ps = mcu.cycles_to_ps(mcu.cycles(ROUTINE))
+        else:
+            mcu.delay_us(us)
+            ps = mcu.delay_call_ps(us)
+        ns, carry = divmod(carry + ps, 1000)
+        reference.advance(ns)
+        assert clock.now_ns == reference.now_ns
+    assert fired == expected
