@@ -224,7 +224,7 @@ class I2CBus:
         # (run length, ps carried in) -> the instants of a run of one-byte reads; see
         # read_registers_singly. Both caches depend on the timing alone: setting it clears them
         self._single_reads_spans: dict[int, tuple[tuple[tuple[int, int], ...],
-                                                  tuple[tuple[int, int], ...]]] = {}
+                                                  tuple[tuple[int, int], ...], int, int]] = {}
         self.timing = timing or I2CTiming.hardware(100_000)
         self.devices: dict[int, I2CTarget] = {}
         self.log: list[I2CTransaction] | None = None
@@ -524,14 +524,31 @@ class I2CBus:
         span = self._single_reads_spans.get(key)
         if span is None:
             span = self._single_reads_spans[key] = self._single_reads_span_of(count, carry)
-        instants, ends = span
+        instants, ends, run_ns, run_carry = span
         clock = self.clock
         start_ns = clock.now_ns
-        last_end_ns = start_ns + ends[-1][0]
-        if last_end_ns >= clock.horizon_ns:  # an event falls due inside (or time follows the wall)
+        end_ns = start_ns + run_ns
+        if end_ns >= clock.horizon_ns:  # an event falls due inside (or time follows the wall)
             return self._read_each_register(address, pointers)
         self._addressed = address
-        data, nacked = read_singly(pointers, clock, start_ns, instants, last_end_ns)
+        data, nacked = read_singly(pointers, clock, start_ns, instants, end_ns)
+        if nacked or len(data) < count:
+            return self._end_run_early(address, pointers, data, nacked, start_ns, carry, ends)
+        self.transactions += count
+        self._carry_ps = run_carry
+        if end_ns < clock.horizon_ns:  # (the last read may have scheduled an event)
+            clock.now_ns = end_ns
+        else:
+            clock.advance_to(end_ns)
+        return data
+
+    def _end_run_early(self, address: int, pointers: bytes, data: bytes, nacked: bool,
+                       start_ns: int, carry: int, ends: tuple[tuple[int, int], ...]) -> bytes:
+        """The end of a run of :meth:`read_registers_singly` that the device stopped after
+        ``len(data)`` transactions: at a NACKed address (STOP follows it, as :meth:`write_read`
+        ends it), or after a read that scheduled a clock event inside the run (the rest goes
+        through :meth:`write_read` one by one)."""
+        clock = self.clock
         done = len(data)
         if nacked:  # the address of transaction ``done`` NACKed: STOP follows it
             self.transactions += done + 1
@@ -550,9 +567,7 @@ class I2CBus:
             clock.now_ns = end_ns
         else:
             clock.advance_to(end_ns)
-        if done < count:
-            return data + self._read_each_register(address, pointers[done:])
-        return data
+        return data + self._read_each_register(address, pointers[done:])
 
     def _read_each_register(self, address: int, pointers: bytes) -> bytes:
         """The run of :meth:`read_registers_singly`, one :meth:`write_read` per pointer."""
@@ -560,10 +575,12 @@ class I2CBus:
         return b"".join([write_read(address, bytes((pointer,)), 1) for pointer in pointers])
 
     def _single_reads_span_of(self, count: int, carry: int
-                              ) -> tuple[tuple[tuple[int, int], ...], tuple[tuple[int, int], ...]]:
+                              ) -> tuple[tuple[tuple[int, int], ...], tuple[tuple[int, int], ...],
+                                         int, int]:
         """``count`` one-byte register reads in a row from ``carry`` ps carried in: for each,
         the ns from the run's START to its address ACK and to its read, and to its end with
-        the ps carried out (each read starts where the one before ended, with its carry)."""
+        the ps carried out (each read starts where the one before ended, with its carry); then
+        the last of those ends, the run's, apart."""
         instants = []
         ends = []
         begin_ns = 0
@@ -572,7 +589,7 @@ class I2CBus:
             instants.append((begin_ns + address_ns, begin_ns + read_ns))
             begin_ns += end_ns
             ends.append((begin_ns, carry))
-        return tuple(instants), tuple(ends)
+        return tuple(instants), tuple(ends), begin_ns, carry
 
     def _register_read_instants_of(self, length: int, carry: int) -> tuple[int, int, int, int]:
         """A pointer write then a ``length``-byte read starting with ``carry`` ps carried in:
