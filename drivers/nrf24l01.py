@@ -331,9 +331,10 @@ class NRF24L01Driver:
 
     # -- transmitting -----------------------------------------------------------------------------
     def _timing(self, length: int) -> tuple[float, int]:
-        """(expected time to TX_DS after the CE pulse in us, deadline in ns) for ``length``,
-        worked out once per length and configuration: kept in ``_tx_timing``, which
-        :meth:`configure` empties (``send`` looks there first, without a call)."""
+        """(expected time to TX_DS after the CE pulse in us, deadline in ns) for ``length``."""
+        cached = self._tx_timing.get(length)
+        if cached is not None:
+            return cached
         s = self.settings
         aw = len(s.address)
         toa = time_on_air_us(aw, length, s.crc_bytes, s.data_rate_bps, s.auto_ack)
@@ -372,7 +373,7 @@ class NRF24L01Driver:
             self.write_register(_STATUS, _TX_DS | _MAX_RT)
             self.command(_FLUSH_TX)
             self.command(_W_TX_PAYLOAD_NOACK if no_ack else _W_TX_PAYLOAD, data)
-        expected_us, budget_ns = self._tx_timing.get(len(data)) or self._timing(len(data))
+        expected_us, budget_ns = self._timing(len(data))
         deadline = start + budget_ns
         self.ce.value = 1
         delay.delay_us(T_HCE_US)

@@ -445,11 +445,11 @@ def noise_error_mask(draws: UniformDraws, nbits: int, total: int, ber: float) ->
     if ber <= 0.0:
         return 0
     step = math.log1p(-ber)
-    uniform = draws.uniform
+    open_uniform = draws.open_uniform
     mask = 0
     i = -1
     while True:
-        gap = _log(1.0 - uniform()) / step  # (1 - uniform(): the stream's open_uniform())
+        gap = _log(open_uniform()) / step
         if gap >= nbits - i:
             return mask
         i += 1 + int(gap)

@@ -57,10 +57,9 @@ class FadingProcess:
     def power_gain(self, time_ns: float) -> float:
         """g = |a|^2 for a packet at ``time_ns`` (mean 1 over time)."""
         # the innovation, one CN(0, 1) draw: |w|^2 is exponential with mean 1, the phase uniform
-        # (1 - uniform() is the stream's open_uniform(), in line)
-        uniform = self._draws.uniform
-        r = _sqrt(-_log(1.0 - uniform()))
-        phase = _TWO_PI * uniform()
+        draws = self._draws
+        r = _sqrt(-_log(draws.open_uniform()))
+        phase = _TWO_PI * draws.uniform()
         w_re, w_im = r * _cos(phase), r * _sin(phase)
         last = self._last_ns
         if last is not None and self._coherence_ns > 0.0:
