@@ -248,11 +248,12 @@ class HMC5883L(SensorChip):
         """The run of :meth:`read_single` calls, its data register reads in line: what
         :meth:`read_block` of one byte and :meth:`end_access` do for them, with :meth:`sync`'s
         test for a span before ``_quiet_until_ns`` made in line (the per-register sample's
-        reads mostly come between two samples)."""
+        reads mostly come between two samples). The pointer after the run is
+        :meth:`next_address` of the last read, as each read gives it, asked once (the run is
+        never empty)."""
         out = bytearray()
         read_data = self._read_data_byte
         first, last = ds.DATA_FIRST, ds.DATA_LAST
-        after = 0
         for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
             now = clock.now_ns = start_ns + read_ns
             if first <= register <= last:
@@ -264,13 +265,11 @@ class HMC5883L(SensorChip):
                 else:
                     self.sync()
                 out.append(read_data(register - first))
-                after = register + 1
             else:
-                byte, after = self.read_single(register, increment)
-                out += byte
+                out += self.read_single(register, increment)[0]
             if clock.horizon_ns <= horizon_ns:
                 break
-        return bytes(out), after
+        return bytes(out), self.next_address(register, increment)
 
     def write_block(self, addr: int, data: bytes, increment: bool) -> tuple[int, int]:
         self.sync()

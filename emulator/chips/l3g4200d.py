@@ -591,10 +591,11 @@ class L3G4200D(SensorChip):
         """The run of :meth:`read_single` calls, its OUT register reads in line: what
         :meth:`read_block` of one byte does for them (the part has no end-of-access rule), with
         :meth:`sync`'s test for a span before ``_quiet_until_ns`` made in line (the
-        per-register sample's reads mostly come between two samples)."""
+        per-register sample's reads mostly come between two samples). The pointer after the
+        run is :meth:`next_address` of the last read, as each read gives it, asked once (the
+        run is never empty)."""
         out = bytearray()
         read_out = self._read_out_byte
-        after = 0
         for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
             now = clock.now_ns = start_ns + read_ns
             if OUT_X_L <= register <= OUT_Z_H:
@@ -603,13 +604,11 @@ class L3G4200D(SensorChip):
                 else:
                     self.sync()
                 out.append(read_out(register))
-                after = self.next_address(register, True) if increment else register
             else:
-                byte, after = self.read_single(register, increment)
-                out += byte
+                out += self.read_single(register, increment)[0]
             if clock.horizon_ns <= horizon_ns:
                 break
-        return bytes(out), after
+        return bytes(out), self.next_address(register, increment)
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything
