@@ -18,8 +18,10 @@ lets through, and :meth:`RegisterChip._drop_samples` the parts in which the chip
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from itertools import islice
+from operator import length_hint
 from typing import ClassVar
 
 import numpy as np
@@ -69,32 +71,37 @@ class ChannelSpec:
 
 
 class NoiseStream:
-    """Standard-normal draws served from pre-drawn blocks (fast per sample, deterministic)."""
+    """Standard-normal draws in threes, served from pre-drawn blocks (fast per sample,
+    deterministic).
 
-    __slots__ = ("_block", "_buf", "_i", "_rng")
+    Each block of ``block`` draws gives ``block // 3`` triples in draw order (a remainder of
+    one or two draws is left unused); a sample takes the next triple, already made, with one
+    call of the block's iterator.
+    """
+
+    __slots__ = ("_block", "_rng", "_take", "_triples")
 
     def __init__(self, rng: np.random.Generator, block: int = 4096) -> None:
+        if not isinstance(block, int) or block < 3:
+            raise ConfigError("block", block, "an integer of at least 3 draws")
         self._rng = rng
         self._block = block
-        self._buf: list[float] = []
-        self._i = 0
+        self._new_block(iter(()))
 
-    def next(self) -> float:
-        i = self._i
-        if i >= len(self._buf):
-            self._buf = self._rng.standard_normal(self._block).tolist()
-            i = 0
-        self._i = i + 1
-        return self._buf[i]
+    def _new_block(self, draws: Iterator[float]) -> None:
+        """Serve the triples of ``draws`` from now on."""
+        self._triples = iter(list(zip(draws, draws, draws, strict=False)))  # the rest unused
+        self._take = self._triples.__next__
+
+    def _draw_block(self) -> None:
+        self._new_block(iter(self._rng.standard_normal(self._block).tolist()))
 
     def next3(self) -> Vector:
-        i = self._i
-        if i + 3 > len(self._buf):
-            self._buf = self._rng.standard_normal(self._block).tolist()
-            i = 0
-        self._i = i + 3
-        b = self._buf
-        return b[i], b[i + 1], b[i + 2]
+        try:
+            return self._take()
+        except StopIteration:  # the block is used up
+            self._draw_block()
+            return self._take()
 
     def skip3(self, count: int) -> None:
         """Advance the stream exactly as ``count`` calls of :meth:`next3` would.
@@ -104,10 +111,9 @@ class NoiseStream:
         """
         if count <= 0:
             return
-        i = self._i
-        available = (len(self._buf) - i) // 3
+        available = length_hint(self._triples)  # exact: the triples left in the block's list
         if count <= available:
-            self._i = i + 3 * count
+            _consume(self._triples, count)
             return
         per_block = self._block // 3
         full, rest = divmod(count - available, per_block)
@@ -118,8 +124,13 @@ class NoiseStream:
             chunk = min(discard, 1 << 20)
             self._rng.standard_normal(chunk)
             discard -= chunk
-        self._buf = self._rng.standard_normal(self._block).tolist()
-        self._i = 3 * rest
+        self._draw_block()
+        _consume(self._triples, rest)
+
+
+def _consume(iterator: Iterator[Vector], count: int) -> None:
+    """Take ``count`` items of ``iterator`` and drop them."""
+    next(islice(iterator, count, count), None)
 
 
 class RegisterChip:
