@@ -17,6 +17,8 @@ clock at its sample instants. Activity, free fall and tap evaluate undecimated d
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -294,7 +296,8 @@ class ADXL345(SensorChip):
         self-test force in counts, and the OFSx registers are bound into one function: one
         sample is then input -> counts -> noise -> 13-bit round and saturate -> + 4 * OFSx.
         Also ``self._data_of(...)``: the same sample's DATA bytes, ``self._encode(*counts)``,
-        with the output format bound in too (so :meth:`_update_format` builds both again).
+        with the output format bound in too (so :meth:`_update_format` builds both again): the
+        one sample function, made twice, the second time ending in the encoding.
         """
         e = self._errors
         dt = self._temperature_c - 25.0
@@ -312,38 +315,39 @@ class ADXL345(SensorChip):
         floor = math.floor
         lo, hi = NATIVE_MIN, NATIVE_MAX
 
-        def counts(t_ns: int, self_test_level: int, noise: NoiseStream,
-                   sigma: tuple[float, float]) -> Counts:
-            fx, fy, fz = world_input.at(t_ns)
-            x = m0 * fx + m1 * fy + m2 * fz + b0
-            y = m3 * fx + m4 * fy + m5 * fz + b1
-            z = m6 * fx + m7 * fy + m8 * fz + b2
-            if self_test_level:
-                x += self_test_level * s0
-                y += self_test_level * s1
-                z += self_test_level * s2
-            if noisy:
-                nx, ny, nz = noise.next3()
-                sxy, sz = sigma
-                x += sxy * nx
-                y += sxy * ny
-                z += sz * nz
-            cx = floor(x + 0.5)
-            cy = floor(y + 0.5)
-            cz = floor(z + 0.5)
-            cx = lo if cx < lo else hi if cx > hi else cx
-            cy = lo if cy < lo else hi if cy > hi else cy
-            cz = lo if cz < lo else hi if cz > hi else cz
-            return cx + o0, cy + o1, cz + o2
+        def sampler(encode: Callable[[int, int, int], bytes] | None) -> Callable[..., Any]:
+            """The sample function: its counts (``encode`` None) or ``encode(*counts)``."""
 
-        encode = self._encode  # the DATA bytes of a sample no detector looks at
+            def sample(t_ns: int, self_test_level: int, noise: NoiseStream,
+                       sigma: tuple[float, float]) -> Counts | bytes:
+                fx, fy, fz = world_input.at(t_ns)
+                x = m0 * fx + m1 * fy + m2 * fz + b0
+                y = m3 * fx + m4 * fy + m5 * fz + b1
+                z = m6 * fx + m7 * fy + m8 * fz + b2
+                if self_test_level:
+                    x += self_test_level * s0
+                    y += self_test_level * s1
+                    z += self_test_level * s2
+                if noisy:
+                    nx, ny, nz = noise.next3()
+                    sxy, sz = sigma
+                    x += sxy * nx
+                    y += sxy * ny
+                    z += sz * nz
+                cx = floor(x + 0.5)
+                cy = floor(y + 0.5)
+                cz = floor(z + 0.5)
+                cx = lo if cx < lo else hi if cx > hi else cx
+                cy = lo if cy < lo else hi if cy > hi else cy
+                cz = lo if cz < lo else hi if cz > hi else cz
+                if encode is None:
+                    return cx + o0, cy + o1, cz + o2
+                return encode(cx + o0, cy + o1, cz + o2)
 
-        def data(t_ns: int, self_test_level: int, noise: NoiseStream,
-                 sigma: tuple[float, float]) -> bytes:
-            return encode(*counts(t_ns, self_test_level, noise, sigma))
+            return sample
 
-        self._counts = counts
-        self._data_of = data
+        self._counts = sampler(None)
+        self._data_of = sampler(self._encode)  # the DATA bytes of a sample no detector looks at
 
     def _self_test_level_after(self, samples: int) -> int:
         """Self-test ramp position after ``samples`` more output samples."""
@@ -660,10 +664,11 @@ class ADXL345(SensorChip):
         """The run of :meth:`read_single` calls, its data register reads in line: what
         :meth:`read_block` of one byte and :meth:`end_access` do for them, with :meth:`sync`'s
         test for a span before ``_quiet_until_ns`` made in line (the per-register sample's
-        reads mostly come between two samples)."""
+        reads mostly come between two samples). The pointer after the run is
+        :meth:`next_address` of the last read, as each read gives it, asked once (the run is
+        never empty)."""
         out = bytearray()
         fifo = self.fifo
-        after = 0
         for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
             now = clock.now_ns = start_ns + read_ns
             if DATAX0 <= register <= DATAZ1:
@@ -676,13 +681,11 @@ class ADXL345(SensorChip):
                     self._data_touched = False  # what _data_read_done does with nothing to clear
                 else:
                     self._data_read_done()
-                after = register + 1 if increment else register
             else:
-                byte, after = self.read_single(register, increment)
-                out += byte
+                out += self.read_single(register, increment)[0]
             if clock.horizon_ns <= horizon_ns:
                 break
-        return bytes(out), after
+        return bytes(out), self.next_address(register, increment)
 
     def _data_read_done(self) -> None:
         """End of a data read: pop one FIFO entry, or clear bypass DATA_READY (section 5.3)."""
