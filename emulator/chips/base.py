@@ -75,11 +75,11 @@ class NoiseStream:
     deterministic).
 
     Each block of ``block`` draws gives ``block // 3`` triples in draw order (a remainder of
-    one or two draws is left unused); a sample takes the next triple, already made, with one
-    call of the block's iterator.
+    one or two draws is left unused); a sample takes the next triple, already made, from the
+    block's iterator.
     """
 
-    __slots__ = ("_block", "_rng", "_take", "_triples")
+    __slots__ = ("_block", "_rng", "_triples")
 
     def __init__(self, rng: np.random.Generator, block: int = 4096) -> None:
         if not isinstance(block, int) or block < 3:
@@ -91,17 +91,16 @@ class NoiseStream:
     def _new_block(self, draws: Iterator[float]) -> None:
         """Serve the triples of ``draws`` from now on."""
         self._triples = iter(list(zip(draws, draws, draws, strict=False)))  # the rest unused
-        self._take = self._triples.__next__
 
     def _draw_block(self) -> None:
         self._new_block(iter(self._rng.standard_normal(self._block).tolist()))
 
     def next3(self) -> Vector:
         try:
-            return self._take()
+            return next(self._triples)
         except StopIteration:  # the block is used up
             self._draw_block()
-            return self._take()
+            return next(self._triples)
 
     def skip3(self, count: int) -> None:
         """Advance the stream exactly as ``count`` calls of :meth:`next3` would.
@@ -113,7 +112,7 @@ class NoiseStream:
             return
         available = length_hint(self._triples)  # exact: the triples left in the block's list
         if count <= available:
-            _consume(self._triples, count)
+            next(islice(self._triples, count, count), None)  # take ``count`` triples, drop them
             return
         per_block = self._block // 3
         full, rest = divmod(count - available, per_block)
@@ -125,12 +124,7 @@ class NoiseStream:
             self._rng.standard_normal(chunk)
             discard -= chunk
         self._draw_block()
-        _consume(self._triples, rest)
-
-
-def _consume(iterator: Iterator[Vector], count: int) -> None:
-    """Take ``count`` items of ``iterator`` and drop them."""
-    next(islice(iterator, count, count), None)
+        next(islice(self._triples, rest, rest), None)
 
 
 class RegisterChip:
