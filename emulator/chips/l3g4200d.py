@@ -495,35 +495,38 @@ class L3G4200D(SensorChip):
         drives them where it happens: samples, writes, the boot's end, INT1_SRC reads)."""
         axis = (addr - OUT_X_L) >> 1
         upper = addr & 1
-        value = self._out[axis]
+        out = self._out
+        value = out[axis]
         byte = (value >> 8) & 0xFF if upper ^ self._ble else value & 0xFF
-        if self._bdu:
-            lock = self._lock[axis]
-            if lock < 0:
-                self._lock[axis] = upper
+        bdu = self._bdu
+        if bdu:
+            lock = self._lock
+            held = lock[axis]
+            if held < 0:
+                lock[axis] = upper
                 complete = False
             else:
-                complete = lock != upper
+                complete = held != upper
                 if complete:
-                    self._lock[axis] = -1
+                    lock[axis] = -1
         else:
-            complete = bool(upper)
+            complete = upper
         pins_follow = False
+        fifo = self._fifo
         if complete:  # the axis' pair has been read: DA and OR clear (section 3.8), BDU releases
             kept = ~(1 << axis)
-            self._da &= kept
+            da = self._da = self._da & kept
             self._or &= kept
-            if not self._da & self._axes:
+            if not da & self._axes:
                 pins_follow = self._zyxda  # the read clears ZYXDA
                 self._zyxda = self._zyxor = False
-            if self._bdu:  # the released pair shows what _refresh_out gives it (the other
-                # unlocked pairs show it already: every change of what they show refreshes them)
-                fifo = self._fifo
+            if bdu:  # the released pair shows what _refresh_out gives it (the other unlocked
+                # pairs show it already: every change of what they show refreshes them)
                 if not fifo.active:
-                    self._out[axis] = self._new[axis]
+                    out[axis] = self._new[axis]
                 elif fifo.entries:
-                    self._out[axis] = fifo.entries[0][axis]
-        if addr == OUT_Z_H and self._fifo.active and self._fifo.pop():
+                    out[axis] = fifo.entries[0][axis]
+        if addr == OUT_Z_H and fifo.active and fifo.pop():
             self._refresh_out()
             pins_follow = True
         if pins_follow and self._pins:
