@@ -146,6 +146,7 @@ class MotionDetector:
         """New register settings; functions whose settings changed start afresh."""
         old = self.config
         self.config = config
+        self._follow_settings()
         if config.link != old.link:
             self.phase = LOOK_FOR_INACTIVITY if config.link else LOOK_FOR_BOTH
         if (config.act_on, config.act_ac, config.act_axes) != (old.act_on, old.act_ac,
@@ -161,26 +162,32 @@ class MotionDetector:
                 old.single_on, old.double_on, old.tap_axes):
             self._tap_idle()
 
+    # ``looks_for_activity``, ``looks_for_inactivity`` and ``wants_ticks`` (whether a function
+    # needs the undecimated data now) follow ``config`` and ``phase`` alone: they are worked
+    # out again wherever either is set (configure, and the phase's setter), for the sample
+    # path to read as plain attributes
     @property
-    def looks_for_activity(self) -> bool:
-        return self.config.act_on and self.phase != LOOK_FOR_INACTIVITY
+    def phase(self) -> int:
+        """What the linked activity/inactivity pair looks for (LOOK_FOR_*)."""
+        return self._phase
 
-    @property
-    def looks_for_inactivity(self) -> bool:
-        return self.config.inact_on and self.phase != LOOK_FOR_ACTIVITY
+    @phase.setter
+    def phase(self, phase: int) -> None:
+        self._phase = phase
+        self._follow_settings()
 
-    @property
-    def wants_ticks(self) -> bool:
-        """Whether a function needs the undecimated data now."""
-        c = self.config
-        return c.ff_on or c.taps_on or self.looks_for_activity
+    def _follow_settings(self) -> None:
+        c, phase = self.config, self._phase
+        self.looks_for_activity = c.act_on and phase != LOOK_FOR_INACTIVITY
+        self.looks_for_inactivity = c.inact_on and phase != LOOK_FOR_ACTIVITY
+        self.wants_ticks = c.ff_on or c.taps_on or self.looks_for_activity
 
     # -- evaluations ----------------------------------------------------------------------------
     def tick(self, t_ns: int, c: Counts) -> int:
         """One undecimated sample: activity, free fall, tap."""
         bits = 0
         cfg = self.config
-        if cfg.act_on and self.phase != LOOK_FOR_INACTIVITY:
+        if self.looks_for_activity:
             bits |= self.activity(c)
         if cfg.ff_on:
             bits |= self._free_fall(t_ns, c)
@@ -193,7 +200,7 @@ class MotionDetector:
 
     def output_sample(self, t_ns: int, c: Counts) -> int:
         """One output sample: inactivity (filtered data, section 2.3 TIME_INACT)."""
-        if self.config.inact_on and self.phase != LOOK_FOR_ACTIVITY:
+        if self.looks_for_inactivity:
             return self._inactivity(t_ns, c)
         return 0
 
