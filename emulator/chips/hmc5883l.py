@@ -42,6 +42,7 @@ PINS = ("DRDY",)
 # Continuous-mode period per CRA DO code (integer ns); the reserved code has none.
 PERIODS_NS = tuple(round(1e9 / hz) for hz in ds.RATES_HZ)
 _ALL_DATA = 0x3F  # one bit per data byte 0x03..0x08
+_DATA_BIT = {addr: 1 << (addr - ds.DATA_FIRST) for addr in range(ds.DATA_FIRST, ds.DATA_LAST + 1)}
 
 
 class HMC5883L(SensorChip):
@@ -226,7 +227,7 @@ class HMC5883L(SensorChip):
             # flags matter only between the bytes of one read
             if ds.DATA_FIRST <= addr <= ds.DATA_LAST:  # what regs.read's data hooks do
                 # (next_address of a data register is the next one under either pointer rule)
-                return ONE_BYTE[self._read_data_byte(addr - ds.DATA_FIRST)], addr + 1
+                return ONE_BYTE[self._read_data_byte(addr)], addr + 1
             return ONE_BYTE[self.regs.read(addr)], self.next_address(addr, increment)
         out = bytearray(length)
         read = self.regs.read
@@ -264,7 +265,7 @@ class HMC5883L(SensorChip):
                         self._arm_pin()
                 else:
                     self.sync()
-                out.append(read_data(register - first))
+                out.append(read_data(register))
             else:
                 out += self.read_single(register, increment)[0]
             if clock.horizon_ns <= horizon_ns:
@@ -284,27 +285,27 @@ class HMC5883L(SensorChip):
         return len(data), addr
 
     # -- register side effects ------------------------------------------------------------------
-    def _read_data_byte(self, index: int) -> int:
+    def _read_data_byte(self, addr: int) -> int:
         """A data byte read: mark it; the sixth distinct byte releases LOCK and clears RDY.
 
         Bytes read later in the same transaction as the completing byte do not start a new
         set: a burst that covers all six bytes always leaves the data released."""
         if not self._released_in_block:
-            read_set = self._read_set | (1 << index)
+            read_set = self._read_set | _DATA_BIT[addr]
             if read_set == _ALL_DATA:
                 read_set = 0
                 self._mr_lock = False
                 self._rdy = False
                 self._released_in_block = self._in_block
             self._read_set = read_set
-        return self.regs.values[ds.DATA_FIRST + index]
+        return self.regs.values[addr]
 
-    on_read_dxra = partialmethod(_read_data_byte, 0)
-    on_read_dxrb = partialmethod(_read_data_byte, 1)
-    on_read_dzra = partialmethod(_read_data_byte, 2)
-    on_read_dzrb = partialmethod(_read_data_byte, 3)
-    on_read_dyra = partialmethod(_read_data_byte, 4)
-    on_read_dyrb = partialmethod(_read_data_byte, 5)
+    on_read_dxra = partialmethod(_read_data_byte, 0x03)
+    on_read_dxrb = partialmethod(_read_data_byte, 0x04)
+    on_read_dzra = partialmethod(_read_data_byte, 0x05)
+    on_read_dzrb = partialmethod(_read_data_byte, 0x06)
+    on_read_dyra = partialmethod(_read_data_byte, 0x07)
+    on_read_dyrb = partialmethod(_read_data_byte, 0x08)
 
     def on_read_mr(self) -> int:
         self._mr_lock = True  # Rev E: reading MR locks the data (§2.5, §6 item 3)
