@@ -495,35 +495,38 @@ class L3G4200D(SensorChip):
         drives them where it happens: samples, writes, the boot's end, INT1_SRC reads)."""
         axis = (addr - OUT_X_L) >> 1
         upper = addr & 1
-        value = self._out[axis]
+        out = self._out
+        value = out[axis]
         byte = (value >> 8) & 0xFF if upper ^ self._ble else value & 0xFF
-        if self._bdu:
-            lock = self._lock[axis]
-            if lock < 0:
-                self._lock[axis] = upper
+        bdu = self._bdu
+        if bdu:
+            lock = self._lock
+            held = lock[axis]
+            if held < 0:
+                lock[axis] = upper
                 complete = False
             else:
-                complete = lock != upper
+                complete = held != upper
                 if complete:
-                    self._lock[axis] = -1
+                    lock[axis] = -1
         else:
-            complete = bool(upper)
+            complete = upper
         pins_follow = False
+        fifo = self._fifo
         if complete:  # the axis' pair has been read: DA and OR clear (section 3.8), BDU releases
             kept = ~(1 << axis)
-            self._da &= kept
+            da = self._da = self._da & kept
             self._or &= kept
-            if not self._da & self._axes:
+            if not da & self._axes:
                 pins_follow = self._zyxda  # the read clears ZYXDA
                 self._zyxda = self._zyxor = False
-            if self._bdu:  # the released pair shows what _refresh_out gives it (the other
-                # unlocked pairs show it already: every change of what they show refreshes them)
-                fifo = self._fifo
+            if bdu:  # the released pair shows what _refresh_out gives it (the other unlocked
+                # pairs show it already: every change of what they show refreshes them)
                 if not fifo.active:
-                    self._out[axis] = self._new[axis]
+                    out[axis] = self._new[axis]
                 elif fifo.entries:
-                    self._out[axis] = fifo.entries[0][axis]
-        if addr == OUT_Z_H and self._fifo.active and self._fifo.pop():
+                    out[axis] = fifo.entries[0][axis]
+        if addr == OUT_Z_H and fifo.active and fifo.pop():
             self._refresh_out()
             pins_follow = True
         if pins_follow and self._pins:
@@ -591,10 +594,11 @@ class L3G4200D(SensorChip):
         """The run of :meth:`read_single` calls, its OUT register reads in line: what
         :meth:`read_block` of one byte does for them (the part has no end-of-access rule), with
         :meth:`sync`'s test for a span before ``_quiet_until_ns`` made in line (the
-        per-register sample's reads mostly come between two samples)."""
+        per-register sample's reads mostly come between two samples). The pointer after the
+        run is :meth:`next_address` of the last read, as each read gives it, asked once (the
+        run is never empty)."""
         out = bytearray()
         read_out = self._read_out_byte
-        after = 0
         for (register, increment), (_, read_ns) in zip(registers, instants, strict=True):
             now = clock.now_ns = start_ns + read_ns
             if OUT_X_L <= register <= OUT_Z_H:
@@ -603,13 +607,11 @@ class L3G4200D(SensorChip):
                 else:
                     self.sync()
                 out.append(read_out(register))
-                after = self.next_address(register, True) if increment else register
             else:
-                byte, after = self.read_single(register, increment)
-                out += byte
+                out += self.read_single(register, increment)[0]
             if clock.horizon_ns <= horizon_ns:
                 break
-        return bytes(out), after
+        return bytes(out), self.next_address(register, increment)
 
     def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
         """Fast paths for one OUT register and for whole X, Y, Z bursts from 0x28; everything
