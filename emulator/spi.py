@@ -57,6 +57,9 @@ class _Slot:
     direct: bool = False
     # the device's one-call frame, or None (set whenever the slot's device is set)
     frame: FrameCall | None = None
+    # transfer(cs, data) for this slot as a function of data (SPIBus._bind, on every change
+    # of what it depends on)
+    transfer: Callable[[bytes], bytes] | None = None
 
 
 def _sampling_edge(mode: int) -> int:
@@ -97,8 +100,8 @@ class SPIBus:
             raise ConfigError("hz", hz, f"an integer SPI clock from 1000 to {SPI_MAX_HZ} Hz")
         self.hz = hz
         self._byte_ps = 8 * 10**12 // hz
-        for cs in self._handles:
-            self._bind_handles(cs)
+        for cs in self._slots:
+            self._bind(cs)
 
     def set_mode(self, mode: int, lsb_first: bool = False) -> None:
         check_choice("mode", mode, (0, 1, 2, 3))
@@ -135,7 +138,7 @@ class SPIBus:
                        and not self._cs_setup_ns and self._log is None)
         for cs, each in self._slots.items():
             if each is slot:
-                self._bind_handles(cs)
+                self._bind(cs)
 
     def attach(self, cs: int, device: SPITarget, mode: int = 0, lsb_first: bool = False) -> None:
         """Wire ``device`` to chip select ``cs``; ``mode`` and bit order are what it expects."""
@@ -160,7 +163,7 @@ class SPIBus:
         slot = self._slots[cs]
         slot.device = device
         slot.frame = _frame_call(device)
-        self._bind_handles(cs)
+        self._bind(cs)
         return previous
 
     @property
@@ -231,11 +234,20 @@ class SPIBus:
         nothing else selected, no set-up time, no log and the device's own mode and bit order
         (the slot's ``direct``). A device with a one-call frame (``spi_frame``, above) gets the
         frame in that call when no clock event falls due before the frame ends: nothing outside
-        the device can act between its instants then. Otherwise :meth:`select`,
-        :meth:`exchange` and :meth:`deselect` run in one body (the device sees the same calls
-        with the same bytes at the same times), the exchange's time spent by stepping
-        ``now_ns`` while it ends before the clock's horizon, as ``advance`` would.
+        the device can act between its instants then (the slot's ``transfer``, made by
+        :meth:`_transfer_of`). Otherwise :meth:`select`, :meth:`exchange` and :meth:`deselect`
+        run in one body (:meth:`_transfer_in_parts`).
         """
+        slot = self._slots.get(cs)
+        if slot is None:
+            return self._transfer_in_parts(cs, data)  # select names the unwired chip select
+        return slot.transfer(data)
+
+    def _transfer_in_parts(self, cs: int, data: bytes) -> bytes:
+        """:meth:`transfer` as select, exchange and deselect. On a direct slot with nothing
+        else selected they run in one body (the device sees the same calls with the same
+        bytes at the same times), the exchange's time spent by stepping ``now_ns`` while it
+        ends before the clock's horizon, as ``advance`` would."""
         slot = self._slots.get(cs)
         if slot is None or not slot.direct or self._selected is not None:
             self.select(cs)
@@ -246,18 +258,6 @@ class SPIBus:
         mosi = data if type(data) is bytes else bytes(data)
         clock = self.clock
         ps = self._carry_ps + len(mosi) * self._byte_ps
-        frame = slot.frame
-        if frame is not None:
-            start = clock.now_ns
-            end = start + ps // 1000
-            if end < clock.horizon_ns:
-                self._selected = cs
-                try:
-                    miso = frame(mosi, clock, start, end)
-                finally:
-                    self._selected = None
-                self._carry_ps = ps % 1000
-                return miso
         device = slot.device
         self._selected = cs
         device.spi_select()
@@ -291,41 +291,40 @@ class SPIBus:
         if cs not in self._slots:
             raise ConfigError("cs", cs, f"a wired chip select of {self.name}: {self.chip_selects}")
         handle = SPIDeviceHandle(self, cs)
+        handle.transfer = self._slots[cs].transfer
         self._handles.setdefault(cs, weakref.WeakSet()).add(handle)
-        self._bind_handles(cs)
         return handle
 
     # -- the handles' transfer ----------------------------------------------------------------
-    def _bind_handles(self, cs: int) -> None:
-        """Give the handles of ``cs`` the transfer that fits the slot as it is now; called on
-        every change of what it depends on (the slot's ``direct`` and device, the clock rate)."""
-        handles = self._handles.get(cs)
-        if handles:
-            transfer = self._transfer_of(cs)
-            for handle in handles:
-                handle.transfer = transfer
+    def _bind(self, cs: int) -> None:
+        """Give the slot of ``cs`` and its handles the transfer that fits the slot as it is
+        now; called on every change of what it depends on (the slot's ``direct`` and device,
+        the clock rate)."""
+        transfer = self._slots[cs].transfer = self._transfer_of(cs)
+        for handle in self._handles.get(cs, ()):
+            handle.transfer = transfer
 
     def _transfer_of(self, cs: int) -> Callable[[bytes], bytes]:
         """``transfer(cs, data)`` as a function of ``data``: for a direct slot whose device has
-        a one-call frame, the first fast path of :meth:`transfer` with the slot's facts bound
-        (its frame, the bus's clock and byte time); anything else, and that path's own
-        fall-backs (another frame open, data not bytes, an event due before the frame ends),
-        go to :meth:`transfer` itself."""
-        general = partial(self.transfer, cs)
+        a one-call frame, the frame in one call with the slot's facts bound (its frame, the
+        bus's clock and byte time); anything else, and that path's own fall-backs (another
+        frame open, data not bytes, an event due before the frame ends), go to
+        :meth:`_transfer_in_parts`."""
+        in_parts = partial(self._transfer_in_parts, cs)
         slot = self._slots[cs]
         frame = slot.frame
         if not slot.direct or frame is None:
-            return general
+            return in_parts
         bus, clock, byte_ps = self, self.clock, self._byte_ps
 
         def transfer_one_call(data: bytes) -> bytes:
             if bus._selected is not None or type(data) is not bytes:
-                return general(data)
+                return in_parts(data)
             ps = bus._carry_ps + len(data) * byte_ps
             start = clock.now_ns
             end = start + ps // 1000
             if end >= clock.horizon_ns:
-                return general(data)
+                return in_parts(data)
             bus._selected = cs
             try:
                 miso = frame(data, clock, start, end)

@@ -119,8 +119,9 @@ _changes = st.sampled_from(["hz_1m", "hz_9m", "setup", "no_setup", "log", "no_lo
 def test_a_handle_transfers_as_the_bus_does_through_every_change_of_the_slot(steps, events_at,
                                                                              local):
     """A device handle's bound transfer (``SPIBus._transfer_of``, rebound when the clock rate,
-    set-up time, log, mode or device changes) against ``bus.transfer(cs, data)``: the same
-    replies, device calls, event times, clock and carried picoseconds."""
+    set-up time, log, mode or device changes) against the frame in parts
+    (``SPIBus._transfer_in_parts``): the same replies, device calls, event times, clock and
+    carried picoseconds."""
     runs = []
     for through_handle in (True, False):
         shared = VirtualClock()
@@ -135,7 +136,8 @@ def test_a_handle_transfers_as_the_bus_does_through_every_change_of_the_slot(ste
         replies = []
         for step in steps:
             if isinstance(step, bytes):
-                replies.append(handle.transfer(step) if through_handle else bus.transfer(0, step))
+                replies.append(handle.transfer(step) if through_handle
+                               else bus._transfer_in_parts(0, step))
                 if local:
                     shared.advance_to(clock.now_ns)
             elif step.startswith("hz_"):
