@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from emulator.chips.base import RegisterChip
+from emulator.clock import VirtualClock
+from emulator.regmap import Access, Register, RegisterMap
+
 
 class ScriptedI2CTarget:
     """An IIC device with 256 byte registers that NACKs written byte number ``nack_at``."""
@@ -71,3 +75,40 @@ class EchoSPITarget:
     def spi_deselect(self) -> None:
         self.selected = False
         self.frames.append(bytes(self._current))
+
+
+class InstantChip(RegisterChip):
+    """A small register chip that notes when it is asked to ACK, read and end an access.
+
+    With ``answers`` it stops answering after that many reads (an access may change its
+    answer); with ``event_after_ns`` its reads of register 5 schedule an event that much later.
+    """
+
+    part = "INSTANT"
+    register_map = RegisterMap("INSTANT", [Register(a, f"R{a}", a, Access.RW) for a in range(8)],
+                               size=8)
+
+    def __init__(self, clock: VirtualClock, answers: int | None = None,
+                 event_after_ns: int | None = None) -> None:
+        super().__init__(clock)
+        self.calls: list[tuple[str, int]] = []
+        self.answers = answers
+        self.responding = answers is None or answers > 0
+        self.event_after_ns = event_after_ns
+
+    def i2c_acknowledges(self) -> bool:
+        self.calls.append(("ack", self.clock.now_ns))
+        return super().i2c_acknowledges()
+
+    def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
+        self.calls.append(("read", self.clock.now_ns))
+        if self.answers is not None:
+            self.answers -= 1
+            self.responding = self.answers > 0
+        if addr == 5 and self.event_after_ns is not None:
+            self.clock.schedule_after(self.event_after_ns,
+                                      lambda: self.calls.append(("event", self.clock.now_ns)))
+        return super().read_block(addr, length, increment)
+
+    def end_access(self) -> None:
+        self.calls.append(("stop", self.clock.now_ns))

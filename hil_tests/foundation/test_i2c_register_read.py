@@ -13,21 +13,15 @@ from __future__ import annotations
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from emulator.chips.base import I2CRegisterPort, RegisterChip
+from emulator.chips.base import I2CRegisterPort
 from emulator.clock import VirtualClock
 from emulator.errors import NackError
 from emulator.i2c import I2CBus, I2CTiming
 from emulator.motion import turntable
-from emulator.regmap import Access, Register, RegisterMap
 from emulator.rigs import paper_rig
 
-CHIPS = {0x53: "adxl345", 0x69: "l3g4200d", 0x1E: "hmc5883l"}
-# register writes that set the chips measuring, and some that move their schedules (ADXL345
-# BW_RATE and POWER_CTL, L3G4200D CTRL_REG1, CTRL_REG4 (BDU) and CTRL_REG5 (FIFO), HMC5883L
-# CRA and MR)
-WRITES = [(0x53, 0x2C, 0x0C), (0x53, 0x2D, 0x08), (0x53, 0x2C, 0x0F), (0x53, 0x2D, 0x00),
-          (0x69, 0x20, 0x8F), (0x69, 0x20, 0x0F), (0x69, 0x23, 0x80), (0x69, 0x24, 0x40),
-          (0x69, 0x2E, 0x40), (0x1E, 0x00, 0x18), (0x1E, 0x02, 0x00), (0x1E, 0x02, 0x01)]
+from .paper_rig_reads import CHIPS, TIMINGS, WRITES, run_operations
+from .targets import InstantChip
 
 operations = st.lists(st.one_of(
     st.tuples(st.just("read"), st.sampled_from(sorted(CHIPS)), st.integers(0, 0xFF),
@@ -37,44 +31,6 @@ operations = st.lists(st.one_of(
     # a clock event after the given delay: it does nothing, or a chip stops / starts answering
     st.tuples(st.just("event"), st.integers(0, 2_000_000),
               st.sampled_from([None, *sorted(CHIPS)]))), min_size=1, max_size=30)
-
-
-def _run(ops, general: bool, settled: bool):
-    rig = paper_rig(3, settled=settled)
-    rig.world.set_motion(turntable())
-    bus = rig.uav.i2c(1)
-    if general:
-        bus.enable_log()
-    seen: list = []
-
-    def toggle(address: int | None) -> None:
-        seen.append(("event", rig.clock.now_ns))
-        if address is not None:
-            chip = rig.chips[CHIPS[address]]
-            chip.responding = not chip.responding
-
-    for op in ops:
-        try:
-            if op[0] == "read":
-                _, address, pointer, length = op
-                seen.append(bus.write_read(address, bytes((pointer,)), length))
-            elif op[0] == "write":
-                address, register, value = WRITES[op[1]]
-                bus.write(address, bytes((register, value)))
-            elif op[0] == "wait":
-                rig.clock.advance(op[1])
-            else:
-                rig.clock.schedule_after(op[1], toggle, op[2])
-        except NackError as error:
-            seen.append(str(error))
-        seen.append((rig.clock.now_ns, bus._carry_ps, bus.transactions))
-    for address, name in CHIPS.items():
-        chip = rig.chips[name]
-        chip.sync()
-        port = bus.devices[address]
-        seen.append((bytes(chip.regs.values), port.pointer, port.increment, chip.responding))
-    seen.append([(r.time_ns, r.source, r.message) for r in rig.misuse.records])
-    return seen
 
 
 @settings(deadline=None, max_examples=60)
@@ -88,33 +44,11 @@ def _run(ops, general: bool, settled: bool):
 @example([("write", 4), ("write", 6), ("wait", 20_000_000), ("read", 0x69, 0x28, 1),
           ("read", 0x69, 0x29, 1), ("read", 0x69, 0xA8, 6), ("read", 0x53, 0x32, 1)], True)
 def test_the_one_call_read_gives_what_the_general_transaction_gives(ops, settled):
-    assert _run(ops, general=False, settled=settled) == _run(ops, general=True, settled=settled)
+    assert run_operations(ops, general=False, settled=settled) == \
+        run_operations(ops, general=True, settled=settled)
 
 
 # -- the instants a chip sees -------------------------------------------------------------------
-class InstantChip(RegisterChip):
-    """A small register chip that notes when it is asked to ACK, read and end an access."""
-
-    part = "INSTANT"
-    register_map = RegisterMap("INSTANT", [Register(a, f"R{a}", a, Access.RW) for a in range(8)],
-                               size=8)
-
-    def __init__(self, clock: VirtualClock) -> None:
-        super().__init__(clock)
-        self.calls: list[tuple[str, int]] = []
-
-    def i2c_acknowledges(self) -> bool:
-        self.calls.append(("ack", self.clock.now_ns))
-        return super().i2c_acknowledges()
-
-    def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
-        self.calls.append(("read", self.clock.now_ns))
-        return super().read_block(addr, length, increment)
-
-    def end_access(self) -> None:
-        self.calls.append(("stop", self.clock.now_ns))
-
-
 def _instant_bus(general: bool, timing: I2CTiming) -> tuple[I2CBus, InstantChip]:
     clock = VirtualClock()
     bus = I2CBus(clock, timing)
@@ -129,8 +63,7 @@ def _instant_bus(general: bool, timing: I2CTiming) -> tuple[I2CBus, InstantChip]
        st.integers(1, 3), st.booleans())
 def test_the_chip_is_asked_and_read_at_the_general_transactions_instants(
         pointer, length, timing_name, repeats, responding):
-    timing = {"hw-100k": I2CTiming.hardware(100_000), "hw-400k": I2CTiming.hardware(400_000),
-              "bitbang": I2CTiming.bitbang(97)}[timing_name]
+    timing = TIMINGS[timing_name]
     runs = []
     for general in (False, True):
         bus, chip = _instant_bus(general, timing)
@@ -156,10 +89,6 @@ def test_the_chip_is_asked_and_read_at_the_general_transactions_instants(
         # STOP comes with the read in the one-call path, after the data bytes in the general
         assert [c for c in fast if c[0] != "stop"] == [c for c in general if c[0] != "stop"]
         assert [c[0] for c in fast] == [c[0] for c in general]
-
-
-TIMINGS = {"hw-100k": I2CTiming.hardware(100_000), "hw-400k": I2CTiming.hardware(400_000),
-           "bitbang": I2CTiming.bitbang(97), "bitbang+": I2CTiming.bitbang(13, 72_000_000, 5)}
 
 
 @given(st.lists(st.tuples(st.sampled_from(sorted(TIMINGS)), st.integers(0, 7),

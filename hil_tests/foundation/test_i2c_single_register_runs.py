@@ -18,17 +18,17 @@ from hypothesis import strategies as st
 
 from drivers.hal import SIX_POINTERS, I2CSingleRegisterReads, read_samples_singly
 from drivers.linux import LinuxI2C
-from emulator.chips.base import I2CRegisterPort, RegisterChip
+from emulator.chips.base import I2CRegisterPort
 from emulator.clock import VirtualClock
 from emulator.errors import NackError
 from emulator.i2c import I2CBus, I2CTiming
 from emulator.motion import turntable
-from emulator.regmap import Access, Register, RegisterMap
 from emulator.rigs import paper_rig
 from hil.chain import build_chain
 
-from .test_i2c_register_read import CHIPS, TIMINGS
-from .test_i2c_register_read import WRITES as REGISTER_READ_WRITES
+from .paper_rig_reads import CHIPS, TIMINGS, run_operations
+from .paper_rig_reads import WRITES as REGISTER_READ_WRITES
+from .targets import InstantChip
 
 # those writes, and the ADXL345's FIFO_CTL in stream and FIFO mode (adxl345.md 5.2; a data read
 # pops an entry, 5.3) and back in bypass
@@ -54,55 +54,10 @@ operations = st.lists(st.one_of(
 
 
 def _run(ops, general: bool, settled: bool):
-    rig = paper_rig(3, settled=settled)
-    rig.world.set_motion(turntable())
-    bus = rig.uav.i2c(1)
-    if general:
-        bus.enable_log()
-    seen: list = []
-
-    def passing(chip):
-        """A time filter that notes each span and lets all of it through."""
-        def let_through(then: int, now: int) -> None:
-            seen.append(("span", chip.name, then, now))
-            chip._advance(then, now)
-        return let_through
-
-    def toggle(address: int | None) -> None:
-        seen.append(("event", rig.clock.now_ns))
-        if address is not None:
-            chip = rig.chips[CHIPS[address]]
-            chip.responding = not chip.responding
-
-    for op in ops:
-        try:
-            if op[0] == "run":
-                _, address, first, count = op
-                seen.append(bus.read_registers_singly(address, SIX_POINTERS[
-                    FIRSTS[address][first]][:count]))
-            elif op[0] == "write":
-                address, register, value = WRITES[op[1]]
-                bus.write(address, bytes((register, value)))
-            elif op[0] == "wait":
-                rig.clock.advance(op[1])
-            elif op[0] == "filter":
-                chip = rig.chips[CHIPS[op[1]]]
-                chip.time_filter = passing(chip)
-            elif op[0] == "listen":
-                rig.uav.pin(op[1]).on_edge(
-                    lambda _pin, level: seen.append(("edge", rig.clock.now_ns, level)))
-            else:
-                rig.clock.schedule_after(op[1], toggle, op[2])
-        except NackError as error:
-            seen.append(str(error))
-        seen.append((rig.clock.now_ns, bus._carry_ps, bus.transactions))
-    for address, name in CHIPS.items():
-        chip = rig.chips[name]
-        chip.sync()
-        port = bus.devices[address]
-        seen.append((bytes(chip.regs.values), port.pointer, port.increment, chip.responding))
-    seen.append([(r.time_ns, r.source, r.message) for r in rig.misuse.records])
-    return seen
+    """The operations played on the paper rig, a run's (first, count) as its pointers."""
+    ops = [("run", op[1], SIX_POINTERS[FIRSTS[op[1]][op[2]]][:op[3]]) if op[0] == "run" else op
+           for op in ops]
+    return run_operations(ops, general=general, settled=settled, writes=WRITES)
 
 
 @settings(deadline=None, max_examples=60)
@@ -128,39 +83,6 @@ def test_a_run_in_one_call_gives_what_the_general_transactions_give(ops, settled
 
 
 # -- the instants a chip sees -------------------------------------------------------------------
-class InstantChip(RegisterChip):
-    """A small register chip that notes when it is asked to ACK, read and end an access; it
-    stops answering after ``answers`` reads (an access may change its answer), and its reads
-    of register 5 schedule an event ``event_after_ns`` later."""
-
-    part = "INSTANT"
-    register_map = RegisterMap("INSTANT", [Register(a, f"R{a}", a, Access.RW) for a in range(8)],
-                               size=8)
-
-    def __init__(self, clock: VirtualClock, answers: int, event_after_ns: int) -> None:
-        super().__init__(clock)
-        self.calls: list[tuple[str, int]] = []
-        self.answers = answers
-        self.responding = answers > 0
-        self.event_after_ns = event_after_ns
-
-    def i2c_acknowledges(self) -> bool:
-        self.calls.append(("ack", self.clock.now_ns))
-        return super().i2c_acknowledges()
-
-    def read_block(self, addr: int, length: int, increment: bool) -> tuple[bytes, int]:
-        self.calls.append(("read", self.clock.now_ns))
-        self.answers -= 1
-        self.responding = self.answers > 0
-        if addr == 5:
-            self.clock.schedule_after(self.event_after_ns,
-                                      lambda: self.calls.append(("event", self.clock.now_ns)))
-        return super().read_block(addr, length, increment)
-
-    def end_access(self) -> None:
-        self.calls.append(("stop", self.clock.now_ns))
-
-
 def _instant_run(general: bool, timing: I2CTiming, pointers: bytes, answers: int,
                  event_after_ns: int, repeats: int):
     """The run ``repeats`` times, the chip answering until its ``answers``-th read."""
